@@ -1,0 +1,26 @@
+#!/bin/sh
+# Install (as root) or name the Debian packages vpms needs. Used by make check/demo.
+# One list, so every target agrees on what "installed" means.
+set -eu
+PKGS="libcmocka-dev gcc-arm-none-eabi libnewlib-arm-none-eabi valgrind"
+
+missing=""
+for p in $PKGS; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+        missing="$missing $p"
+    fi
+done
+[ -z "$missing" ] && exit 0
+
+if [ "$(id -u)" -eq 0 ]; then
+    echo "deps: installing:$missing"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    # shellcheck disable=SC2086
+    apt-get install -y -qq --no-install-recommends $missing >/dev/null
+    echo "deps: installed:$missing"
+else
+    echo "deps: missing Debian packages:$missing" >&2
+    echo "deps: run as root:  apt-get install -y$missing" >&2
+    exit 1
+fi
