@@ -23,6 +23,12 @@
 #define VPMS_UD_MAX_Q 24
 #endif
 
+/** Largest dimension of a vector measurement that vpms_ud_decorrelate() whitens
+ *  (the position fix is 3). Sizes a stack array of VPMS_UD_MAX_M^2 doubles. */
+#ifndef VPMS_UD_MAX_M
+#define VPMS_UD_MAX_M 6
+#endif
+
 /** Default IMU (mechanisation) rate in Hz. */
 #ifndef VPMS_DEFAULT_IMU_RATE_HZ
 #define VPMS_DEFAULT_IMU_RATE_HZ 1000
@@ -36,6 +42,9 @@
 #endif
 #if VPMS_UD_MAX_Q < 1 || VPMS_UD_MAX_Q > VPMS_UD_MAX_N
 #error "VPMS_UD_MAX_Q must be in 1..VPMS_UD_MAX_N"
+#endif
+#if VPMS_UD_MAX_M < 1 || VPMS_UD_MAX_M > 16
+#error "VPMS_UD_MAX_M must be in 1..16"
 #endif
 #if VPMS_DEFAULT_IMU_RATE_HZ < 50 || VPMS_DEFAULT_IMU_RATE_HZ > 10000
 #error "VPMS_DEFAULT_IMU_RATE_HZ must be in 50..10000"

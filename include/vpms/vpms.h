@@ -1,0 +1,273 @@
+/**
+ * @file vpms.h
+ * @brief The vibration parameters measurement system (paper sections 5-8).
+ *
+ * Two strapdown mechanisations (IMU1 at the wing root, IMU2 at the wing tip),
+ * two UD Kalman filters (39 and 51 error states, states.h), closed-loop
+ * correction (eq. 8.1) and the vibration outputs of eq. 8.2.
+ *
+ * Use (firmware or host):
+ *   vpms_config_default(&cfg);  ... edit ...;  vpms_config_validate(&cfg, &bad);
+ *   vpms_init(&sys, &cfg, &init1, &init2);
+ *   every tick: push the samples that arrived (any order between sensors,
+ *               time-ordered per sensor), then vpms_step(&sys, &out).
+ *
+ * Time: integer microseconds (int64) on one monotonic clock shared by all
+ * sensors. Tick k of the system is at t0_us + k * 1e6 / imu_rate_hz.
+ *
+ * Frames: ECS = Greenwich Earth-fixed (eq. 4.1); ACS = X forward, Y up, Z along
+ * the right wing. "body1" is IMU1's ACS, "ns" the NS's ACS. The DS measures the
+ * vector O1->O2 (IMU1 to IMU2) in NS axes; R_K1 is the stored vector O->O1 in NS
+ * axes.
+ *
+ * Memory: vpms_t is caller-allocated, fixed size, no heap; its members are
+ * private (read the output struct instead).
+ */
+#ifndef VPMS_VPMS_H
+#define VPMS_VPMS_H
+
+#include <stdint.h>
+
+#include "vpms/status.h"
+#include "vpms/states.h"
+#include "vpms/opt.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Sample queue depth per sensor (samples waiting for their tick). */
+#ifndef VPMS_QUEUE_LEN
+#define VPMS_QUEUE_LEN 32
+#endif
+#if VPMS_QUEUE_LEN < 4 || VPMS_QUEUE_LEN > 1024
+#error "VPMS_QUEUE_LEN must be in 4..1024"
+#endif
+
+enum { VPMS_IMU1 = 0, VPMS_IMU2 = 1, VPMS_N_IMU = 2 };
+
+/** Sensor ids for health counters. */
+typedef enum {
+    VPMS_SENSOR_IMU1 = 0,
+    VPMS_SENSOR_IMU2,
+    VPMS_SENSOR_DS,
+    VPMS_SENSOR_NS,
+    VPMS_N_SENSORS
+} vpms_sensor_t;
+
+typedef enum { VPMS_CLOSED_LOOP = 0, VPMS_OPEN_LOOP = 1 } vpms_correction_t;
+
+/* ---- samples --------------------------------------------------------------- */
+
+/** One IMU sample: instantaneous absolute angular rate and specific force, ACS. */
+typedef struct {
+    int64_t t_us;
+    double w_body_rad_s[3];
+    double f_body_mps2[3];
+} vpms_imu_sample_t;
+
+/** One DS sample: vector O1->O2 in NS axes (m), as measured (with its errors). */
+typedef struct {
+    int64_t t_us;
+    double r_k2_ns_m[3];
+} vpms_ds_sample_t;
+
+/** One NS sample: position and velocity of point O in ECS, attitude of the NS
+ *  ACS (body->ECS direction-cosine matrix, rows = ECS axes). */
+typedef struct {
+    int64_t t_us;
+    double r_ecef_m[3];
+    double u_ecef_mps[3];
+    double a_ns_to_ecef[3][3];
+} vpms_ns_sample_t;
+
+/** Initial navigation state of one IMU (from alignment, supplied by the caller). */
+typedef struct {
+    double r_ecef_m[3];
+    double u_ecef_mps[3];
+    double a_body_to_ecef[3][3];
+} vpms_nav_init_t;
+
+/* ---- sensor specifications ------------------------------------------------ */
+
+/**
+ * Error specification of one IMU (gyro triad + accelerometer triad).
+ *
+ * White noise is a DENSITY: gyro angle random walk in rad/s/sqrt(Hz) (= rad/sqrt(s)),
+ * accelerometer velocity random walk in m/s^2/sqrt(Hz) (= m/s/sqrt(s)). A per-sample
+ * sigma s at sample rate f corresponds to the density s / sqrt(f). The paper's Q
+ * (eq. 7.5) is the square of this density; Q1 = Q / T (eq. 7.4).
+ * Markov components (eq. 5.1): stationary sigma and correlation time tau = 1/mu;
+ * the driving noise of unit intensity enters with gain sigma*sqrt(2*mu), so that
+ * the stationary variance is sigma^2.
+ * Systematic, scale and misalignment figures are the 1-sigma of the constant
+ * realisation (the filter's initial uncertainty, eqs. 7.7, 7.8).
+ */
+typedef struct {
+    double gyro_bias_sigma_rad_s;
+    double gyro_arw_rad_s_rthz;
+    double gyro_markov_sigma_rad_s;
+    double gyro_markov_tau_s;
+    double gyro_scale_sigma;
+    double gyro_mis_sigma_rad;
+    double acc_bias_sigma_mps2;
+    double acc_vrw_mps2_rthz;
+    double acc_markov_sigma_mps2;
+    double acc_markov_tau_s;
+    double acc_scale_sigma;
+    double acc_mis_sigma_rad;
+    double max_rate_rad_s;       /**< larger |w| component is rejected (sensor range) */
+    double max_specific_force_mps2; /**< larger |f| component is rejected */
+} vpms_imu_spec_t;
+
+/** Displacement-sensor error specification (eq. 6.1), NS axes. */
+typedef struct {
+    double bias_sigma_m;
+    double white_sigma_m;        /**< per-sample sigma at the DS rate (discrete L1, eq. 7.4) */
+    double markov_sigma_m;
+    double markov_tau_s;
+    double scale_sigma;
+    double mis_sigma_rad;
+    double max_range_m;          /**< |component| above this is rejected */
+} vpms_ds_spec_t;
+
+typedef struct {
+    double position_sigma_m;     /**< per-sample white noise of NS position, added to L1 */
+    double lever_sigma_m;        /**< 1-sigma of the stored R_K1 error (eq. 7.8, IS) */
+    double virtual_sigma_m;      /**< IMU1 virtual measurement noise (eq. 7.6), per sample */
+    double max_age_s;            /**< NS older than this at an update -> no measurement */
+} vpms_ns_spec_t;
+
+/** Initial navigation uncertainty of each IMU (eqs. 7.7, 7.8). */
+typedef struct {
+    double theta_sigma_rad;
+    double du_sigma_mps;
+    double dr_sigma_m;
+} vpms_init_sigma_t;
+
+/* ---- configuration -------------------------------------------------------- */
+
+typedef struct {
+    int64_t t0_us;               /**< time stamp of tick 0 */
+    uint32_t imu_rate_hz;        /**< mechanisation tick rate; default 1000 */
+    uint32_t filter_divisor;     /**< Kalman updates every N ticks; default 10 (100 Hz) */
+    uint32_t ds_rate_hz;         /**< default 100; must divide imu_rate_hz */
+    uint32_t ns_rate_hz;         /**< default 10 */
+    uint32_t phi_order;          /**< series order N of eq. 7.4; default 3; 1..6 */
+    vpms_correction_t correction;/**< default closed loop (eq. 8.1) */
+    int use_imu1;                /**< 1 (default): IMU1 + its filter; 0: NS is the base */
+    double r_k1_ns_m[3];         /**< stored vector O->O1 in NS axes (m) */
+    double gate_nis;             /**< per-scalar chi-square(1) gate; default 25 (5 sigma) */
+    double hp_corner_hz;         /**< dynamic-displacement high-pass corner; default 0.1 */
+    vpms_imu_spec_t imu[VPMS_N_IMU];
+    vpms_ds_spec_t ds;
+    vpms_ns_spec_t ns;
+    vpms_init_sigma_t init[VPMS_N_IMU];
+} vpms_config_t;
+
+/** Fill cfg with the documented defaults (the paper's section 8 figures). */
+void vpms_config_default(vpms_config_t *cfg);
+
+/**
+ * Check a configuration.
+ * @param bad_field  if not NULL, receives the name of the first bad field
+ *                   (a static string) or NULL when the configuration is valid.
+ * @return VPMS_OK, VPMS_E_NULL (cfg NULL), VPMS_E_CONFIG (a field is bad).
+ */
+vpms_status_t vpms_config_validate(const vpms_config_t *cfg, const char **bad_field);
+
+/* ---- health and output ---------------------------------------------------- */
+
+typedef struct {
+    uint32_t accepted;
+    uint32_t rejected_nonfinite;
+    uint32_t rejected_range;
+    uint32_t rejected_time;      /**< out of order or duplicate time stamp */
+    uint32_t rejected_late;      /**< arrived after its tick was processed */
+    uint32_t rejected_gate;      /**< failed the innovation gate (DS, NS) */
+    uint32_t rejected_full;      /**< queue full */
+    uint32_t missing;            /**< tick/epoch with no sample: coasted */
+} vpms_sensor_health_t;
+
+typedef struct {
+    double gyro_sys_rad_s[3], gyro_sys_sigma[3];
+    double acc_sys_mps2[3], acc_sys_sigma[3];
+    double gyro_stoc_rad_s[3], acc_stoc_mps2[3];
+    double gyro_scale[3], acc_scale[3];
+    double extra_sys_m[3], extra_sys_sigma[3]; /**< DS bias (IMU2) or R_K1 error (IMU1) */
+    double innovation_m[3];      /**< last position innovations (decorrelated units: m) */
+    double nis[3];               /**< last normalised innovation squared, per scalar */
+    double pos_sigma_m[3], vel_sigma_mps[3], theta_sigma_rad[3]; /**< ECS */
+} vpms_filter_report_t;
+
+typedef struct {
+    int64_t t_us;                /**< time of the tick */
+    uint64_t tick;
+    int filter_updated;          /**< 1 when this tick ran a Kalman update */
+    /* eq. 8.2, IMU1 axes (body1): */
+    double disp_body1_m[3];      /**< R_K2O: O1->O2 */
+    double vel_body1_mps[3];
+    double acc_body1_mps2[3];
+    double dyn_disp_body1_m[3];  /**< disp through the causal high-pass */
+    double disp_sigma_m[3];
+    double vel_sigma_mps[3];
+    double acc_sigma_mps2[3];
+    double dispvel_cov[6][6];    /**< covariance of (disp, vel), body1 */
+    vpms_filter_report_t filter[VPMS_N_IMU];
+    vpms_sensor_health_t health[VPMS_N_SENSORS];
+} vpms_output_t;
+
+/* ---- the system ----------------------------------------------------------- */
+
+/** Bytes vpms_t reserves for the private system state: the filters, the
+ *  mechanisations and scratch (~50 KB) plus the sample queues (272 B per slot).
+ *  src/vpms.c checks at compile time that the private state fits and that the
+ *  reserve is not more than 4 KiB too large. */
+#define VPMS_SYSTEM_BYTES (51200u + 272u * (unsigned)VPMS_QUEUE_LEN)
+
+/** Opaque, caller-allocated system state (FreeRTOS StaticTask_t style). */
+typedef struct {
+    union {
+        double align_d;
+        int64_t align_i;
+        unsigned char bytes[VPMS_SYSTEM_BYTES];
+    } opaque;
+} vpms_t;
+
+/**
+ * Initialise the system. Validates cfg and both initial states first.
+ * @return VPMS_OK, VPMS_E_NULL, VPMS_E_CONFIG, VPMS_E_NONFINITE (init state).
+ */
+vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg,
+                        const vpms_nav_init_t *init1, const vpms_nav_init_t *init2);
+
+/**
+ * Queue a sample. Samples of one sensor must come in increasing time order.
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_NONFINITE or VPMS_E_RANGE (bad values);
+ *         VPMS_E_TIME (not after the previous sample of this sensor, or older
+ *         than the tick already processed); VPMS_E_FULL (queue full).
+ *         Every rejection is counted in the sensor's health.
+ */
+vpms_status_t vpms_push_imu(vpms_t *sys, int which, const vpms_imu_sample_t *s);
+vpms_status_t vpms_push_ds(vpms_t *sys, const vpms_ds_sample_t *s);
+vpms_status_t vpms_push_ns(vpms_t *sys, const vpms_ns_sample_t *s);
+
+/**
+ * Run one fixed tick: mechanisation of both IMUs with this tick's samples
+ * (a missing one is counted and the last accepted sample is held), and every
+ * filter_divisor ticks the Kalman time update, the DS/NS measurement updates
+ * and the correction. Fills out (may be NULL).
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_STATE (not initialised);
+ *         VPMS_E_NOT_POSDEF (a filter covariance went bad: reported, the
+ *         system keeps running on the mechanisation).
+ */
+vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out);
+
+/** Time stamp (us) of the next tick vpms_step will process. */
+int64_t vpms_next_tick_us(const vpms_t *sys);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* VPMS_VPMS_H */

@@ -1,0 +1,712 @@
+/* UD-factorised Kalman filter (see include/vpms/ud.h for algorithms, layout, cost). */
+#include "vpms/ud.h"
+
+#include <math.h>
+#include <string.h>
+
+/* ---- argument checks ------------------------------------------------------ */
+
+static int all_finite(const double *x, size_t len)
+{
+    for (size_t i = 0; i < len; ++i) {
+        if (!isfinite(x[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int any_negative(const double *x, size_t len)
+{
+    for (size_t i = 0; i < len; ++i) {
+        if (x[i] < 0.0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static vpms_status_t check_filter(const vpms_ud_t *f)
+{
+    if (f == NULL || f->ud == NULL) {
+        return VPMS_E_NULL;
+    }
+    if (f->n == 0u || f->n > (size_t)VPMS_UD_MAX_N) {
+        return VPMS_E_SIZE;
+    }
+    return VPMS_OK;
+}
+
+/* Checks a noise/variance vector: finite, >= 0. */
+static vpms_status_t check_variances(const double *v, size_t len)
+{
+    if (len > 0u && v == NULL) {
+        return VPMS_E_NULL;
+    }
+    if (!all_finite(v, len)) {
+        return VPMS_E_NONFINITE;
+    }
+    if (any_negative(v, len)) {
+        return VPMS_E_RANGE;
+    }
+    return VPMS_OK;
+}
+
+/* ---- set-up and read-out -------------------------------------------------- */
+
+static void write_diag(vpms_ud_t *f, const double *p_diag)
+{
+    double *ud = f->ud;
+    for (size_t j = 0; j < f->n; ++j) {
+        double *col = &ud[VPMS_UD_IDX(0u, j)];
+        for (size_t i = 0; i < j; ++i) {
+            col[i] = 0.0;
+        }
+        col[j] = p_diag[j];
+    }
+}
+
+vpms_status_t vpms_ud_init(vpms_ud_t *f, double *storage, size_t storage_len, size_t n,
+                           const double *p0_diag)
+{
+    if (f == NULL || storage == NULL || p0_diag == NULL) {
+        return VPMS_E_NULL;
+    }
+    if (n == 0u || n > (size_t)VPMS_UD_MAX_N || storage_len < VPMS_UD_PACKED_LEN(n)) {
+        return VPMS_E_SIZE;
+    }
+    vpms_status_t st = check_variances(p0_diag, n);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    f->n = n;
+    f->ud = storage;
+    write_diag(f, p0_diag);
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_ud_set_diag(vpms_ud_t *f, const double *p_diag)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (p_diag == NULL) {
+        return VPMS_E_NULL;
+    }
+    st = check_variances(p_diag, f->n);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    write_diag(f, p_diag);
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_ud_set_cov(vpms_ud_t *f, const double *p, double *work, size_t work_len)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (p == NULL || work == NULL) {
+        return VPMS_E_NULL;
+    }
+    const size_t n = f->n;
+    if (work_len < VPMS_UD_PACKED_LEN(n)) {
+        return VPMS_E_SIZE;
+    }
+    for (size_t i = 0; i < n; ++i) {
+        if (!all_finite(&p[i * n + i], n - i)) {
+            return VPMS_E_NONFINITE;
+        }
+    }
+    /* Bierman's UD factorisation, last column first, into work so that a
+     * failure leaves the filter untouched. */
+    double *w = work;
+    for (size_t jj = n; jj-- > 0u;) {
+        double d = p[jj * n + jj];
+        for (size_t k = jj + 1u; k < n; ++k) {
+            const double u = w[VPMS_UD_IDX(jj, k)];
+            d -= w[VPMS_UD_IDX(k, k)] * u * u;
+        }
+        if (!(d >= 0.0)) {
+            return VPMS_E_NOT_POSDEF;
+        }
+        w[VPMS_UD_IDX(jj, jj)] = d;
+        for (size_t i = 0; i < jj; ++i) {
+            double s = p[i * n + jj];
+            for (size_t k = jj + 1u; k < n; ++k) {
+                s -= w[VPMS_UD_IDX(k, k)] * w[VPMS_UD_IDX(i, k)] * w[VPMS_UD_IDX(jj, k)];
+            }
+            w[VPMS_UD_IDX(i, jj)] = (d > 0.0) ? s / d : 0.0;
+        }
+    }
+    memcpy(f->ud, w, VPMS_UD_PACKED_LEN(n) * sizeof(double));
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_ud_cov_diag(const vpms_ud_t *f, double *diag_out)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (diag_out == NULL) {
+        return VPMS_E_NULL;
+    }
+    /* P(i,i) = D(i) + sum_{j>i} U(i,j)^2 D(j); accumulate column by column. */
+    const double *ud = f->ud;
+    for (size_t j = 0; j < f->n; ++j) {
+        const double *col = &ud[VPMS_UD_IDX(0u, j)];
+        const double d = col[j];
+        for (size_t i = 0; i < j; ++i) {
+            diag_out[i] += col[i] * col[i] * d;
+        }
+        diag_out[j] = d;
+    }
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_ud_cov(const vpms_ud_t *f, double *p_out)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (p_out == NULL) {
+        return VPMS_E_NULL;
+    }
+    const size_t n = f->n;
+    const double *ud = f->ud;
+    /* P(i,k) = sum_{j >= max(i,k)} U(i,j) D(j) U(k,j); upper triangle, then mirror. */
+    for (size_t i = 0; i < n; ++i) {
+        for (size_t k = i; k < n; ++k) {
+            double s = 0.0;
+            for (size_t j = k; j < n; ++j) {
+                const double *col = &ud[VPMS_UD_IDX(0u, j)];
+                const double uij = (i == j) ? 1.0 : col[i];
+                const double ukj = (k == j) ? 1.0 : col[k];
+                s += uij * col[j] * ukj;
+            }
+            p_out[i * n + k] = s;
+            p_out[k * n + i] = s;
+        }
+    }
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_ud_check(const vpms_ud_t *f, size_t *bad_index)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    const size_t n = f->n;
+    const double *ud = f->ud;
+    for (size_t j = 0; j < n; ++j) {
+        const double *col = &ud[VPMS_UD_IDX(0u, j)];
+        if (!(col[j] >= 0.0) || !isfinite(col[j])) {
+            if (bad_index != NULL) {
+                *bad_index = j;
+            }
+            return VPMS_E_NOT_POSDEF;
+        }
+        if (!all_finite(col, j)) {
+            if (bad_index != NULL) {
+                *bad_index = j;
+            }
+            return VPMS_E_NONFINITE;
+        }
+    }
+    if (bad_index != NULL) {
+        *bad_index = n;
+    }
+    return VPMS_OK;
+}
+
+/* ---- time update ---------------------------------------------------------- */
+
+static vpms_status_t check_block(const double *a, size_t len)
+{
+    if (len == 0u) {
+        return VPMS_OK;
+    }
+    if (a == NULL) {
+        return VPMS_E_NULL;
+    }
+    return all_finite(a, len) ? VPMS_OK : VPMS_E_NONFINITE;
+}
+
+static vpms_status_t check_model(const vpms_ud_t *f, const vpms_ud_model_t *m,
+                                 const double *work, size_t work_len)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (m == NULL || work == NULL) {
+        return VPMS_E_NULL;
+    }
+    const size_t nx = m->nx;
+    if (nx == 0u || nx > f->n || m->nm > f->n || m->nb > f->n
+        || nx + m->nm + m->nb != f->n || m->nmc > m->nm || m->nbc > m->nb
+        || m->q > (size_t)VPMS_UD_MAX_Q || work_len < VPMS_UD_WORK_LEN(f->n, nx, m->q)) {
+        return VPMS_E_SIZE;
+    }
+    /* Report NULL before non-finite across all blocks (first failure by kind). */
+    const double *const blocks[] = { m->phi_aa, m->phi_am, m->phi_ab, m->gamma_a,
+                                     m->markov_phi, m->markov_gamma };
+    const size_t lens[] = { nx * nx, nx * m->nmc, nx * m->nbc, nx * m->q, m->nm, m->nm };
+    for (size_t b = 0; b < sizeof lens / sizeof lens[0]; ++b) {
+        if (lens[b] > 0u && blocks[b] == NULL) {
+            return VPMS_E_NULL;
+        }
+    }
+    if ((m->q > 0u && m->q1 == NULL) || (m->nm > 0u && m->markov_q1 == NULL)) {
+        return VPMS_E_NULL;
+    }
+    for (size_t b = 0; b < sizeof lens / sizeof lens[0]; ++b) {
+        st = check_block(blocks[b], lens[b]);
+        if (st != VPMS_OK) {
+            return st;
+        }
+    }
+    st = check_variances(m->q1, m->q);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    return check_variances(m->markov_q1, m->nm);
+}
+
+/*
+ * Modified weighted Gram-Schmidt (Thornton): rows w_0..w_{nx-1} (length len,
+ * row-major in w) with weights wt. Produces U(0..nx-1, 0..nx-1) and D(0..nx-1)
+ * with U D U^T = W diag(wt) W^T. Destroys w. c: len doubles of scratch.
+ */
+static void mwgs(double *restrict ud, size_t nx, double *restrict w, size_t len,
+                 const double *restrict wt, double *restrict c)
+{
+    for (size_t j = nx; j-- > 0u;) {
+        const double *wj = &w[j * len];
+        double dj = 0.0;
+        for (size_t k = 0; k < len; ++k) {
+            c[k] = wt[k] * wj[k];
+            dj += c[k] * wj[k];
+        }
+        double *colj = &ud[VPMS_UD_IDX(0u, j)];
+        colj[j] = dj;
+        if (dj > 0.0) {
+            const double inv = 1.0 / dj;
+            for (size_t i = 0; i < j; ++i) {
+                double *wi = &w[i * len];
+                double s = 0.0;
+                for (size_t k = 0; k < len; ++k) {
+                    s += wi[k] * c[k];
+                }
+                s *= inv;
+                colj[i] = s;
+                for (size_t k = 0; k < len; ++k) {
+                    wi[k] -= s * wj[k];
+                }
+            }
+        } else {
+            /* w_j has zero weighted norm: it carries no covariance. */
+            for (size_t i = 0; i < j; ++i) {
+                colj[i] = 0.0;
+            }
+        }
+    }
+}
+
+/*
+ * Agee-Turner rank-one update of the leading k x k factor:
+ * U D U^T <- U D U^T + c a a^T, c >= 0. Destroys a.
+ */
+static void rank_one(double *restrict ud, size_t k, double *restrict a, double c)
+{
+    for (size_t j = k; j-- > 0u && c > 0.0;) {
+        double *colj = &ud[VPMS_UD_IDX(0u, j)];
+        const double s = a[j];
+        const double dj = colj[j];
+        const double dn = dj + c * s * s;
+        if (dn > 0.0) {
+            const double b = c * s / dn;
+            c = c * dj / dn;
+            colj[j] = dn;
+            for (size_t i = 0; i < j; ++i) {
+                a[i] -= s * colj[i];
+                colj[i] += b * a[i];
+            }
+        }
+        /* dn == 0: D(j) = 0 and a_j = 0, column j is untouched. */
+    }
+}
+
+static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
+{
+    const size_t n = f->n;
+    const size_t nx = m->nx;
+    const size_t q = m->q;
+    const size_t len = nx + q;
+    double *ud = f->ud;
+    double *w = work;               /* nx x len rows [A Ua | G] */
+    double *wt = w + nx * len;      /* len weights diag(Da, Q1) */
+    double *c = wt + len;           /* len */
+    double *tmp = c + len;          /* n */
+    const double *A = m->phi_aa;
+
+    /* T-step, 1: W = [A Ua | G] and weights from the old Ua, Da. */
+    for (size_t i = 0; i < nx; ++i) {
+        const double *ai = &A[i * nx];
+        double *wi = &w[i * len];
+        for (size_t k = 0; k < nx; ++k) {
+            const double *colk = &ud[VPMS_UD_IDX(0u, k)];
+            double s = ai[k];
+            for (size_t l = 0; l < k; ++l) {
+                s += ai[l] * colk[l];
+            }
+            wi[k] = s;
+        }
+        for (size_t p = 0; p < q; ++p) {
+            wi[nx + p] = m->gamma_a[i * q + p];
+        }
+    }
+    for (size_t k = 0; k < nx; ++k) {
+        wt[k] = ud[VPMS_UD_IDX(k, k)];
+    }
+    for (size_t p = 0; p < q; ++p) {
+        wt[nx + p] = m->q1[p];
+    }
+
+    /* T-step, 2: U'ay = A Uay + [Bm Bb] Uy, column by column (Uy unit upper). */
+    const size_t m_first = nx + m->nm - m->nmc; /* first coupling Markov state */
+    const size_t m_end = nx + m->nm;
+    const size_t b_first = n - m->nbc;          /* first coupling constant */
+    for (size_t j = nx; j < n; ++j) {
+        double *colj = &ud[VPMS_UD_IDX(0u, j)];
+        for (size_t i = 0; i < nx; ++i) {
+            const double *ai = &A[i * nx];
+            double s = 0.0;
+            for (size_t l = 0; l < nx; ++l) {
+                s += ai[l] * colj[l];
+            }
+            if (j >= m_first) {
+                const double *bi = &m->phi_am[i * m->nmc];
+                const double *uj = &colj[m_first];
+                const size_t cnt = ((j < m_end) ? j : m_end) - m_first;
+                for (size_t t = 0; t < cnt; ++t) {
+                    s += bi[t] * uj[t];
+                }
+                if (j < m_end) {
+                    s += bi[cnt];
+                }
+            }
+            if (j >= b_first) {
+                const double *bi = &m->phi_ab[i * m->nbc];
+                const double *uj = &colj[b_first];
+                const size_t cnt = j - b_first;
+                for (size_t t = 0; t < cnt; ++t) {
+                    s += bi[t] * uj[t];
+                }
+                s += bi[cnt];
+            }
+            tmp[i] = s;
+        }
+        for (size_t i = 0; i < nx; ++i) {
+            colj[i] = tmp[i];
+        }
+    }
+
+    /* T-step, 3: MWGS of the dynamic rows gives U'a, D'a. */
+    mwgs(ud, nx, w, len, wt, c);
+
+    /* S-step: Markov states one at a time. */
+    for (size_t k = nx; k < m_end; ++k) {
+        const size_t mk = k - nx;
+        const double e = m->markov_phi[mk];
+        const double g = m->markov_gamma[mk];
+        const double qd = g * g * m->markov_q1[mk];
+        double *colk = &ud[VPMS_UD_IDX(0u, k)];
+        const double d = colk[k];
+        const double dn = e * e * d + qd;
+        double scale;
+        double weight;
+        if (dn > 0.0) {
+            scale = d * e / dn;
+            weight = d * qd / dn;
+        } else {
+            scale = 0.0;
+            weight = d;
+        }
+        for (size_t i = 0; i < k; ++i) {
+            tmp[i] = colk[i];
+            colk[i] *= scale;
+        }
+        colk[k] = dn;
+        /* Row k right of the diagonal: U(k, j) for j > k. */
+        size_t idx = VPMS_UD_IDX(k, k + 1u);
+        for (size_t j = k + 1u; j < n; ++j) {
+            ud[idx] *= e;
+            idx += j + 1u;
+        }
+        rank_one(ud, k, tmp, weight);
+    }
+}
+
+/* Caller guarantees these "const double *" are actually pointers the filter
+ * may read; rows of the model are never modified. */
+vpms_status_t vpms_ud_time_update(vpms_ud_t *f, const vpms_ud_model_t *m,
+                                  double *work, size_t work_len)
+{
+    vpms_status_t st = check_model(f, m, work, work_len);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    time_update(f, m, work);
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_ud_time_update_dense(vpms_ud_t *f, const double *phi, const double *gamma,
+                                        const double *q1, size_t q,
+                                        double *work, size_t work_len)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    vpms_ud_model_t m;
+    memset(&m, 0, sizeof m);
+    m.nx = f->n;
+    m.q = q;
+    m.phi_aa = phi;
+    m.gamma_a = gamma;
+    m.q1 = q1;
+    return vpms_ud_time_update(f, &m, work, work_len);
+}
+
+/* ---- measurement update --------------------------------------------------- */
+
+static vpms_status_t check_meas(const vpms_ud_t *f, const double *h, double r,
+                                const double *work, size_t work_len, size_t need)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (h == NULL || work == NULL) {
+        return VPMS_E_NULL;
+    }
+    if (work_len < need) {
+        return VPMS_E_SIZE;
+    }
+    if (!all_finite(h, f->n) || !isfinite(r)) {
+        return VPMS_E_NONFINITE;
+    }
+    if (!(r > 0.0)) {
+        return VPMS_E_RANGE;
+    }
+    return VPMS_OK;
+}
+
+/* f = U^T h, returns alpha = r + sum f_j^2 D_j; fills v = D f when v != NULL. */
+static double innov_var(const vpms_ud_t *flt, const double *h, double r,
+                        double *restrict fv, double *restrict v)
+{
+    const double *ud = flt->ud;
+    double alpha = r;
+    for (size_t j = 0; j < flt->n; ++j) {
+        const double *colj = &ud[VPMS_UD_IDX(0u, j)];
+        double s = h[j];
+        for (size_t i = 0; i < j; ++i) {
+            s += h[i] * colj[i];
+        }
+        fv[j] = s;
+        const double vj = colj[j] * s;
+        if (v != NULL) {
+            v[j] = vj;
+        }
+        alpha += vj * s;
+    }
+    return alpha;
+}
+
+vpms_status_t vpms_ud_innov_var(const vpms_ud_t *f, const double *h, double r, double *alpha,
+                                double *work, size_t work_len)
+{
+    vpms_status_t st = check_meas(f, h, r, work, work_len, f != NULL ? f->n : 0u);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (alpha == NULL) {
+        return VPMS_E_NULL;
+    }
+    *alpha = innov_var(f, h, r, work, NULL);
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_ud_nis(double innov, double alpha, double *nis)
+{
+    if (nis == NULL) {
+        return VPMS_E_NULL;
+    }
+    if (!isfinite(innov) || !isfinite(alpha)) {
+        return VPMS_E_NONFINITE;
+    }
+    if (!(alpha > 0.0)) {
+        return VPMS_E_RANGE;
+    }
+    *nis = innov * innov / alpha;
+    return VPMS_OK;
+}
+
+/* Bierman update with checked arguments; returns alpha. k: n, work: 2n. */
+static double bierman(vpms_ud_t *flt, const double *h, double r, double *restrict k,
+                      double *restrict work)
+{
+    const size_t n = flt->n;
+    double *ud = flt->ud;
+    double *fv = work;
+    double *v = work + n;
+    (void)innov_var(flt, h, r, fv, v);
+
+    double alpha = r + v[0] * fv[0];
+    ud[0] *= r / alpha;
+    k[0] = v[0];
+    for (size_t j = 1; j < n; ++j) {
+        double *colj = &ud[VPMS_UD_IDX(0u, j)];
+        const double alpha_prev = alpha;
+        const double vj = v[j];
+        alpha += vj * fv[j];
+        colj[j] *= alpha_prev / alpha;
+        const double lambda = -fv[j] / alpha_prev;
+        for (size_t i = 0; i < j; ++i) {
+            const double u = colj[i];
+            colj[i] = u + lambda * k[i];
+            k[i] += u * vj;
+        }
+        k[j] = vj;
+    }
+    const double inv = 1.0 / alpha;
+    for (size_t i = 0; i < n; ++i) {
+        k[i] *= inv;
+    }
+    return alpha;
+}
+
+vpms_status_t vpms_ud_update_scalar(vpms_ud_t *f, const double *h, double r, double innov,
+                                    double *k_out, vpms_ud_scalar_t *res,
+                                    double *work, size_t work_len)
+{
+    vpms_status_t st = check_meas(f, h, r, work, work_len, f != NULL ? 2u * f->n : 0u);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (k_out == NULL) {
+        return VPMS_E_NULL;
+    }
+    if (!isfinite(innov)) {
+        return VPMS_E_NONFINITE;
+    }
+    const double alpha = bierman(f, h, r, k_out, work);
+    if (res != NULL) {
+        res->alpha = alpha;
+        res->nis = innov * innov / alpha;
+    }
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_ud_update_seq(vpms_ud_t *f, size_t m, const double *h, const double *r,
+                                 const double *z, double *dx, double *nis_sum,
+                                 double *work, size_t work_len)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (h == NULL || r == NULL || z == NULL || dx == NULL || work == NULL) {
+        return VPMS_E_NULL;
+    }
+    const size_t n = f->n;
+    if (m == 0u || m > (size_t)VPMS_UD_MAX_M || work_len < 3u * n) {
+        return VPMS_E_SIZE;
+    }
+    for (size_t i = 0; i < m; ++i) {
+        st = check_meas(f, &h[i * n], r[i], work, work_len, 3u * n);
+        if (st != VPMS_OK) {
+            return st;
+        }
+    }
+    if (!all_finite(z, m) || !all_finite(dx, n)) {
+        return VPMS_E_NONFINITE;
+    }
+    double *k = work + 2u * n;
+    double nis = 0.0;
+    for (size_t i = 0; i < m; ++i) {
+        const double *hi = &h[i * n];
+        double innov = z[i];
+        for (size_t j = 0; j < n; ++j) {
+            innov -= hi[j] * dx[j];
+        }
+        const double alpha = bierman(f, hi, r[i], k, work);
+        for (size_t j = 0; j < n; ++j) {
+            dx[j] += k[j] * innov;
+        }
+        nis += innov * innov / alpha;
+    }
+    if (nis_sum != NULL) {
+        *nis_sum = nis;
+    }
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_ud_decorrelate(size_t m, size_t n, const double *r_cov, double *h,
+                                  double *z, double *r_out)
+{
+    if (r_cov == NULL || h == NULL || z == NULL || r_out == NULL) {
+        return VPMS_E_NULL;
+    }
+    if (m == 0u || m > (size_t)VPMS_UD_MAX_M || n == 0u || n > (size_t)VPMS_UD_MAX_N) {
+        return VPMS_E_SIZE;
+    }
+    for (size_t i = 0; i < m; ++i) {
+        if (!all_finite(&r_cov[i * m + i], m - i)) {
+            return VPMS_E_NONFINITE;
+        }
+    }
+    if (!all_finite(h, m * n) || !all_finite(z, m)) {
+        return VPMS_E_NONFINITE;
+    }
+    /* UD factor of R (dense m x m, upper part), last column first. */
+    double u[VPMS_UD_MAX_M * VPMS_UD_MAX_M];
+    double d[VPMS_UD_MAX_M];
+    for (size_t jj = m; jj-- > 0u;) {
+        double dj = r_cov[jj * m + jj];
+        for (size_t k = jj + 1u; k < m; ++k) {
+            dj -= d[k] * u[jj * m + k] * u[jj * m + k];
+        }
+        if (!(dj > 0.0)) {
+            return VPMS_E_NOT_POSDEF;
+        }
+        d[jj] = dj;
+        for (size_t i = 0; i < jj; ++i) {
+            double s = r_cov[i * m + jj];
+            for (size_t k = jj + 1u; k < m; ++k) {
+                s -= d[k] * u[i * m + k] * u[jj * m + k];
+            }
+            u[i * m + jj] = s / dj;
+        }
+    }
+    /* Solve Ur y = z and Ur H' = H by back substitution, last row first
+     * (rows below i are already transformed). */
+    for (size_t i = m; i-- > 0u;) {
+        for (size_t k = i + 1u; k < m; ++k) {
+            const double uik = u[i * m + k];
+            z[i] -= uik * z[k];
+            for (size_t j = 0; j < n; ++j) {
+                h[i * n + j] -= uik * h[k * n + j];
+            }
+        }
+        r_out[i] = d[i];
+    }
+    return VPMS_OK;
+}

@@ -1,0 +1,323 @@
+/* Monte Carlo driver: scenario -> HAL (port/sim) -> library -> statistics. */
+#include "sim/run.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "sim/sim_port.h"
+#include "vpms/hal.h"
+#include "vpms/vmath.h"
+
+#define PI 3.14159265358979323846
+#define RAD2DEGPH (180.0 / PI * 3600.0)
+
+/* Host driver state: large, so static (sim_run is not reentrant). */
+static vpms_t g_sys;
+static sim_scenario_t g_sc;
+static sim_port_t g_port;
+
+void sim_run_config_default(sim_run_config_t *rc)
+{
+    if (rc == NULL) {
+        return;
+    }
+    memset(rc, 0, sizeof *rc);
+    rc->preset = &sim_preset_paper;
+    rc->seed = 1u;
+    rc->runs = 1u;
+    rc->duration_s = 300.0;
+    rc->correction = VPMS_CLOSED_LOOP;
+    rc->hp_corner_hz = 0.1;
+    rc->stat_window_s = 50.0;
+    rc->progress = 0;
+}
+
+/* e^T P^-1 e for a 6x6 symmetric positive definite P (Cholesky).
+ * @return 0 if P is not positive definite. */
+static int nees6(const double e[6], const double p[6][6], double *out)
+{
+    double l[6][6] = {{0}};
+    for (int i = 0; i < 6; ++i) {
+        for (int j = 0; j <= i; ++j) {
+            double s = p[i][j];
+            for (int k = 0; k < j; ++k) {
+                s -= l[i][k] * l[j][k];
+            }
+            if (i == j) {
+                if (!(s > 0.0) || !isfinite(s)) {
+                    return 0;
+                }
+                l[i][i] = sqrt(s);
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    double y[6], q = 0.0;
+    for (int i = 0; i < 6; ++i) {
+        double s = e[i];
+        for (int k = 0; k < i; ++k) {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s / l[i][i];
+        q += y[i] * y[i];
+    }
+    *out = q;
+    return 1;
+}
+
+static void csv_header(const sim_run_config_t *rc)
+{
+    if (rc->errors_csv != NULL) {
+        fprintf(rc->errors_csv,
+                "t_s,disp_err_x_m,disp_err_y_m,disp_err_z_m,"
+                "dyn_disp_err_x_m,dyn_disp_err_y_m,dyn_disp_err_z_m,"
+                "vel_err_x_mps,vel_err_y_mps,vel_err_z_mps,"
+                "acc_err_x_mps2,acc_err_y_mps2,acc_err_z_mps2,"
+                "disp_sigma_x_m,disp_sigma_y_m,disp_sigma_z_m,"
+                "vel_sigma_x_mps,vel_sigma_y_mps,vel_sigma_z_mps,"
+                "acc_sigma_x_mps2,acc_sigma_y_mps2,acc_sigma_z_mps2,"
+                "disp_true_x_m,disp_true_y_m,disp_true_z_m,nees\n");
+    }
+    if (rc->estimates_csv != NULL) {
+        fprintf(rc->estimates_csv, "t_s");
+        for (int i = 1; i <= 2; ++i) {
+            const char *ax = "xyz";
+            for (int k = 0; k < 3; ++k) fprintf(rc->estimates_csv, ",imu%d_gyro_est_%c_degph", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(rc->estimates_csv, ",imu%d_gyro_true_%c_degph", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(rc->estimates_csv, ",imu%d_gyro_sigma_%c_degph", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(rc->estimates_csv, ",imu%d_acc_est_%c_mps2", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(rc->estimates_csv, ",imu%d_acc_true_%c_mps2", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(rc->estimates_csv, ",imu%d_acc_sigma_%c_mps2", i, ax[k]);
+        }
+        fprintf(rc->estimates_csv, "\n");
+    }
+}
+
+static void csv_v3(FILE *f, const double v[3], double scale)
+{
+    fprintf(f, ",%.9g,%.9g,%.9g", v[0] * scale, v[1] * scale, v[2] * scale);
+}
+
+vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
+{
+    if (rc == NULL || res == NULL || rc->preset == NULL) {
+        return VPMS_E_NULL;
+    }
+    const sim_preset_t *p = rc->preset;
+    if (rc->runs < 1u || !(rc->duration_s >= 1.0 && rc->duration_s <= 1e6) ||
+        !(rc->stat_window_s > 0.0 && rc->stat_window_s <= rc->duration_s) ||
+        p->imu_rate_hz == 0u || 1000000u % p->imu_rate_hz != 0u || p->filter_divisor == 0u) {
+        return VPMS_E_CONFIG;
+    }
+    memset(res, 0, sizeof *res);
+    res->first_error = VPMS_OK;
+    const int64_t period_us = (int64_t)(1000000u / p->imu_rate_hz);
+    const int64_t n_ticks = (int64_t)llround(rc->duration_s * (double)p->imu_rate_hz);
+    const int64_t end_us = n_ticks * period_us;
+    const double win_start_s = rc->duration_s - rc->stat_window_s;
+    const int64_t est_every = (p->imu_rate_hz >= 10u) ? (int64_t)(p->imu_rate_hz / 10u) : 1;
+    res->n_growth = 0;
+    for (unsigned g = 1; g <= SIM_MAX_GROWTH && 60.0 * g <= rc->duration_s + 1e-9; ++g) {
+        res->growth_t_s[res->n_growth++] = 60.0 * g;
+    }
+    double nees_sum = 0.0;
+    long nees_n = 0;
+    csv_header(rc);
+
+    for (unsigned run = 0; run < rc->runs; ++run) {
+        const uint64_t seed = sim_run_seed(rc->seed, run);
+        vpms_status_t st = sim_scenario_init(&g_sc, p, seed, rc->hp_corner_hz,
+                                             (double)p->imu_rate_hz);
+        if (st != VPMS_OK) {
+            return st;
+        }
+        vpms_config_t cfg;
+        sim_scenario_config(&g_sc, rc->correction, &cfg);
+        cfg.hp_corner_hz = rc->hp_corner_hz;
+        if (vpms_config_validate(&cfg, NULL) != VPMS_OK) {
+            return VPMS_E_CONFIG;
+        }
+        st = vpms_init(&g_sys, &cfg, &g_sc.nav_init[VPMS_IMU1], &g_sc.nav_init[VPMS_IMU2]);
+        if (st != VPMS_OK) {
+            return st;
+        }
+        vpms_hal_t hal;
+        st = sim_port_init(&g_port, &g_sc, end_us, &hal);
+        if (st != VPMS_OK) {
+            return st;
+        }
+        /* per-run accumulators */
+        double s_disp[3] = {0}, s_dyn[3] = {0}, s_vel[3] = {0}, s_acc[3] = {0};
+        double s_dsig[3] = {0}, s_vsig[3] = {0};
+        long n_win = 0;
+        double g_disp[SIM_MAX_GROWTH][3], g_dyn[SIM_MAX_GROWTH][3], g_vel[SIM_MAX_GROWTH][3];
+        long g_n[SIM_MAX_GROWTH];
+        memset(g_disp, 0, sizeof g_disp);
+        memset(g_dyn, 0, sizeof g_dyn);
+        memset(g_vel, 0, sizeof g_vel);
+        memset(g_n, 0, sizeof g_n);
+        vpms_output_t out;
+        memset(&out, 0, sizeof out);
+
+        for (int64_t k = 0; k <= n_ticks; ++k) {
+            const int64_t t_us = k * period_us;
+            sim_port_set_time(&g_port, t_us);
+            st = vpms_run_tick(&g_sys, &hal, &out);
+            if (st != VPMS_OK) {
+                ++res->step_errors;
+                if (res->first_error == VPMS_OK) {
+                    res->first_error = st;
+                }
+            }
+            sim_truth_t tr;
+            st = sim_truth_tick(&g_sc, t_us, &tr);
+            if (st != VPMS_OK) {
+                return st;
+            }
+            if (g_port.last_error != VPMS_OK) {
+                return g_port.last_error;
+            }
+            ++res->ticks;
+            const double t_s = (double)t_us * 1e-6;
+            if (rc->progress && k % (int64_t)p->imu_rate_hz == 0) {
+                fprintf(stderr, "\rvpms-sim: run %u/%u  t = %6.1f / %.1f s", run + 1u, rc->runs,
+                        t_s, rc->duration_s);
+                fflush(stderr);
+            }
+            if (rc->estimates_csv != NULL && run == 0u && k % est_every == 0) {
+                FILE *f = rc->estimates_csv;
+                fprintf(f, "%.9g", t_s);
+                for (int i = 0; i < VPMS_N_IMU; ++i) {
+                    const vpms_filter_report_t *fr = &out.filter[i];
+                    csv_v3(f, fr->gyro_sys_rad_s, RAD2DEGPH);
+                    csv_v3(f, g_sc.imu_err[i].gyro_sys, RAD2DEGPH);
+                    csv_v3(f, fr->gyro_sys_sigma, RAD2DEGPH);
+                    csv_v3(f, fr->acc_sys_mps2, 1.0);
+                    csv_v3(f, g_sc.imu_err[i].acc_sys, 1.0);
+                    csv_v3(f, fr->acc_sys_sigma, 1.0);
+                }
+                fprintf(f, "\n");
+            }
+            if (k % (int64_t)p->filter_divisor != 0) {
+                continue;
+            }
+            double ed[3], ey[3], ev[3], ea[3];
+            vpms_v3_sub(out.disp_body1_m, tr.disp_body1_m, ed);
+            vpms_v3_sub(out.dyn_disp_body1_m, tr.dyn_disp_body1_m, ey);
+            vpms_v3_sub(out.vel_body1_mps, tr.vel_body1_mps, ev);
+            vpms_v3_sub(out.acc_body1_mps2, tr.acc_body1_mps2, ea);
+            const double e6[6] = {ed[0], ed[1], ed[2], ev[0], ev[1], ev[2]};
+            double nees = NAN;
+            const int nees_ok = nees6(e6, out.dispvel_cov, &nees);
+            if (rc->errors_csv != NULL && run == 0u) {
+                FILE *f = rc->errors_csv;
+                fprintf(f, "%.9g", t_s);
+                csv_v3(f, ed, 1.0);
+                csv_v3(f, ey, 1.0);
+                csv_v3(f, ev, 1.0);
+                csv_v3(f, ea, 1.0);
+                csv_v3(f, out.disp_sigma_m, 1.0);
+                csv_v3(f, out.vel_sigma_mps, 1.0);
+                csv_v3(f, out.acc_sigma_mps2, 1.0);
+                csv_v3(f, tr.disp_body1_m, 1.0);
+                fprintf(f, ",%.9g\n", nees_ok ? nees : -1.0);
+            }
+            if (t_s > win_start_s + 1e-9) {
+                for (int i = 0; i < 3; ++i) {
+                    s_disp[i] += ed[i] * ed[i];
+                    s_dyn[i] += ey[i] * ey[i];
+                    s_vel[i] += ev[i] * ev[i];
+                    s_acc[i] += ea[i] * ea[i];
+                    s_dsig[i] += out.disp_sigma_m[i];
+                    s_vsig[i] += out.vel_sigma_mps[i];
+                }
+                ++n_win;
+                if (nees_ok) {
+                    nees_sum += nees;
+                    ++nees_n;
+                }
+            }
+            for (unsigned g = 0; g < res->n_growth; ++g) {
+                if (t_s > res->growth_t_s[g] - 10.0 + 1e-9 && t_s <= res->growth_t_s[g] + 1e-9) {
+                    for (int i = 0; i < 3; ++i) {
+                        g_disp[g][i] += ed[i] * ed[i];
+                        g_dyn[g][i] += ey[i] * ey[i];
+                        g_vel[g][i] += ev[i] * ev[i];
+                    }
+                    ++g_n[g];
+                }
+            }
+        }
+        if (rc->progress) {
+            fprintf(stderr, "\n");
+        }
+        /* per-run figures -> means over runs */
+        const double nw = (n_win > 0) ? (double)n_win : 1.0;
+        for (int i = 0; i < 3; ++i) {
+            res->disp_rms_m[i] += sqrt(s_disp[i] / nw);
+            res->dyn_disp_rms_m[i] += sqrt(s_dyn[i] / nw);
+            res->vel_rms_mps[i] += sqrt(s_vel[i] / nw);
+            res->acc_rms_mps2[i] += sqrt(s_acc[i] / nw);
+            res->disp_sigma_m[i] += s_dsig[i] / nw;
+            res->vel_sigma_mps[i] += s_vsig[i] / nw;
+        }
+        for (unsigned g = 0; g < res->n_growth; ++g) {
+            const double ng = (g_n[g] > 0) ? (double)g_n[g] : 1.0;
+            for (int i = 0; i < 3; ++i) {
+                res->growth_disp_m[g][i] += sqrt(g_disp[g][i] / ng);
+                res->growth_dyn_m[g][i] += sqrt(g_dyn[g][i] / ng);
+                res->growth_vel_mps[g][i] += sqrt(g_vel[g][i] / ng);
+            }
+        }
+        /* DS floor: the DS systematic error in IMU1 axes at the end */
+        {
+            const vpms_traj_sample_t *m1;
+            if (sim_motion(&g_sc, VPMS_IMU1, end_us, &m1) == VPMS_OK) {
+                double b_ecef[3], b1[3];
+                vpms_m3_mul_v(g_sc.a_base, g_sc.ds_err.sys, b_ecef);
+                vpms_m3_tmul_v(m1->a_body_to_ecef, b_ecef, b1);
+                for (int i = 0; i < 3; ++i) {
+                    res->ds_floor_m[i] += fabs(b1[i]);
+                }
+            }
+        }
+        for (int w = 0; w < VPMS_N_IMU; ++w) {
+            const vpms_filter_report_t *fr = &out.filter[w];
+            for (int i = 0; i < 3; ++i) {
+                const double ga = (fr->gyro_sys_rad_s[i] - g_sc.imu_err[w].gyro_sys[i]) * RAD2DEGPH;
+                const double aa = fr->acc_sys_mps2[i] - g_sc.imu_err[w].acc_sys[i];
+                res->gyro_bias_err_degph[w][i] += ga * ga;
+                res->acc_bias_err_mps2[w][i] += aa * aa;
+                res->gyro_bias_sigma_degph[w][i] += fr->gyro_sys_sigma[i] * RAD2DEGPH;
+                res->acc_bias_sigma_mps2[w][i] += fr->acc_sys_sigma[i];
+            }
+        }
+        if (run == 0u) {
+            memcpy(res->health, out.health, sizeof res->health);
+        }
+    }
+    const double nr = (double)rc->runs;
+    for (int i = 0; i < 3; ++i) {
+        res->disp_rms_m[i] /= nr;
+        res->dyn_disp_rms_m[i] /= nr;
+        res->vel_rms_mps[i] /= nr;
+        res->acc_rms_mps2[i] /= nr;
+        res->disp_sigma_m[i] /= nr;
+        res->vel_sigma_mps[i] /= nr;
+        res->ds_floor_m[i] /= nr;
+        for (int w = 0; w < VPMS_N_IMU; ++w) {
+            res->gyro_bias_err_degph[w][i] = sqrt(res->gyro_bias_err_degph[w][i] / nr);
+            res->acc_bias_err_mps2[w][i] = sqrt(res->acc_bias_err_mps2[w][i] / nr);
+            res->gyro_bias_sigma_degph[w][i] /= nr;
+            res->acc_bias_sigma_mps2[w][i] /= nr;
+        }
+        for (unsigned g = 0; g < res->n_growth; ++g) {
+            res->growth_disp_m[g][i] /= nr;
+            res->growth_dyn_m[g][i] /= nr;
+            res->growth_vel_mps[g][i] /= nr;
+        }
+    }
+    res->nees_mean = (nees_n > 0) ? nees_sum / (double)nees_n : NAN;
+    return VPMS_OK;
+}

@@ -1,0 +1,83 @@
+/**
+ * @file run.h
+ * @brief Monte Carlo driver of the scenario: the library fed through the
+ *        simulated HAL (port/sim), errors against the truth, statistics.
+ *
+ * Run i uses seed sim_run_seed(seed, i) = seed + i. Statistics:
+ *  - "last window" = the last `stat_window_s` (default 50 s) of each run,
+ *    sampled at every filter update (100 Hz by default);
+ *  - per-axis RMS per run, then the MEAN over runs (disp, dyn_disp, vel, acc);
+ *  - bias errors: estimate - truth at the end of each run, RMS over runs
+ *    (|error| for one run);
+ *  - NEES: e^T P^-1 e of the 6-vector (disp, vel) error with the output's
+ *    dispvel_cov, averaged over runs and the last window;
+ *  - growth table: per-axis RMS over (T - 10 s, T] for T = 60, 120, ... s
+ *    (every multiple of 60 s up to the duration), mean over runs.
+ * The DS floor per axis is the mean over runs of |DS systematic error| in
+ * IMU1 axes: what the total displacement error cannot beat.
+ */
+#ifndef VPMS_SIM_RUN_H
+#define VPMS_SIM_RUN_H
+
+#include <stdio.h>
+#include <stdint.h>
+
+#include "vpms/vpms.h"
+#include "sim/scenario.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SIM_MAX_GROWTH 32
+
+typedef struct {
+    const sim_preset_t *preset;
+    uint64_t seed;
+    unsigned runs;
+    double duration_s;
+    vpms_correction_t correction;
+    double hp_corner_hz;         /**< dynamic-displacement corner (core and truth) */
+    double stat_window_s;        /**< default 50 */
+    FILE *errors_csv;            /**< run 0 errors at every filter update, or NULL */
+    FILE *estimates_csv;         /**< run 0 bias estimates at 10 Hz, or NULL */
+    int progress;                /**< 1: progress line on stderr */
+} sim_run_config_t;
+
+typedef struct {
+    double disp_rms_m[3], dyn_disp_rms_m[3], vel_rms_mps[3], acc_rms_mps2[3];
+    double disp_sigma_m[3];      /**< mean filter 1-sigma of disp over the window */
+    double vel_sigma_mps[3];
+    double ds_floor_m[3];        /**< mean |DS systematic| in IMU1 axes */
+    double acc_bias_err_mps2[VPMS_N_IMU][3];
+    double gyro_bias_err_degph[VPMS_N_IMU][3];
+    double acc_bias_sigma_mps2[VPMS_N_IMU][3];   /**< filter sigma at the end, mean */
+    double gyro_bias_sigma_degph[VPMS_N_IMU][3];
+    double nees_mean;
+    unsigned n_growth;
+    double growth_t_s[SIM_MAX_GROWTH];
+    double growth_disp_m[SIM_MAX_GROWTH][3];
+    double growth_dyn_m[SIM_MAX_GROWTH][3];
+    double growth_vel_mps[SIM_MAX_GROWTH][3];
+    uint64_t ticks;              /**< ticks simulated (all runs) */
+    uint32_t step_errors;        /**< vpms_run_tick calls that did not return OK */
+    vpms_status_t first_error;   /**< first non-OK status (VPMS_OK if none) */
+    vpms_sensor_health_t health[VPMS_N_SENSORS]; /**< run 0, at the end */
+} sim_run_result_t;
+
+/** Fill the defaults: paper, seed 1, 1 run, 300 s, closed, 0.1 Hz, 50 s. */
+void sim_run_config_default(sim_run_config_t *rc);
+
+/**
+ * Run the Monte Carlo.
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_CONFIG (bad duration/runs/window or a
+ *         configuration the library rejects); the status of a failing
+ *         scenario or vpms_init call.
+ */
+vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* VPMS_SIM_RUN_H */

@@ -1,0 +1,273 @@
+/*
+ * vpms-sim: the paper's scenario (issue 5) through the library's HAL.
+ *
+ *   vpms-sim [--scenario paper|tactical] [--seed S] [--duration T] [--runs N]
+ *            [--correction closed|open] [--out DIR] [--hp-corner HZ] [--quiet]
+ *
+ * Defaults: paper, seed 1, 300 s, 1 run, closed, out/. Run i uses seed S + i.
+ * Writes DIR/errors.csv and DIR/estimates.csv (run 0), DIR/summary.json (all
+ * runs; fixed formatting, no timing, so one seed gives byte-identical output),
+ * prints the comparison table with the paper's figures and the issue's targets.
+ * Wall-clock speed goes to stdout only.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include "sim/run.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: vpms-sim [--scenario paper|tactical] [--seed S] [--duration T]\n"
+            "                [--runs N] [--correction closed|open] [--out DIR]\n"
+            "                [--hp-corner HZ] [--quiet]\n"
+            "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
+}
+
+static int parse_u64(const char *s, unsigned long long *v)
+{
+    char *end;
+    errno = 0;
+    *v = strtoull(s, &end, 10);
+    return errno == 0 && end != s && *end == '\0' && s[0] != '-';
+}
+
+static int parse_double(const char *s, double *v)
+{
+    char *end;
+    errno = 0;
+    *v = strtod(s, &end);
+    return errno == 0 && end != s && *end == '\0' && isfinite(*v);
+}
+
+static void json_v3(FILE *f, const char *key, const double v[3], int last)
+{
+    fprintf(f, "  \"%s\": [%.9g, %.9g, %.9g]%s\n", key, v[0], v[1], v[2], last ? "" : ",");
+}
+
+static int write_summary(const char *path, const sim_run_config_t *rc, const sim_run_result_t *r)
+{
+    FILE *f = fopen(path, "w");
+    if (f == NULL) {
+        return 0;
+    }
+    fprintf(f, "{\n");
+    fprintf(f, "  \"scenario\": \"%s\",\n", rc->preset->name);
+    fprintf(f, "  \"seed\": %llu,\n", (unsigned long long)rc->seed);
+    fprintf(f, "  \"runs\": %u,\n", rc->runs);
+    fprintf(f, "  \"duration_s\": %.9g,\n", rc->duration_s);
+    fprintf(f, "  \"correction\": \"%s\",\n", rc->correction == VPMS_OPEN_LOOP ? "open" : "closed");
+    fprintf(f, "  \"stat_window_s\": %.9g,\n", rc->stat_window_s);
+    fprintf(f, "  \"hp_corner_hz\": %.9g,\n", rc->hp_corner_hz);
+    json_v3(f, "disp_rms_m", r->disp_rms_m, 0);
+    json_v3(f, "dyn_disp_rms_m", r->dyn_disp_rms_m, 0);
+    json_v3(f, "vel_rms_mps", r->vel_rms_mps, 0);
+    json_v3(f, "acc_rms_mps2", r->acc_rms_mps2, 0);
+    json_v3(f, "disp_sigma_m", r->disp_sigma_m, 0);
+    json_v3(f, "vel_sigma_mps", r->vel_sigma_mps, 0);
+    json_v3(f, "ds_floor_m", r->ds_floor_m, 0);
+    json_v3(f, "acc_bias_err_mps2", r->acc_bias_err_mps2[1], 0);
+    json_v3(f, "gyro_bias_err_degph", r->gyro_bias_err_degph[1], 0);
+    json_v3(f, "acc_bias_sigma_mps2", r->acc_bias_sigma_mps2[1], 0);
+    json_v3(f, "gyro_bias_sigma_degph", r->gyro_bias_sigma_degph[1], 0);
+    json_v3(f, "imu1_acc_bias_err_mps2", r->acc_bias_err_mps2[0], 0);
+    json_v3(f, "imu1_gyro_bias_err_degph", r->gyro_bias_err_degph[0], 0);
+    fprintf(f, "  \"nees_mean\": %.9g,\n", r->nees_mean);
+    fprintf(f, "  \"nees_dof\": 6,\n");
+    fprintf(f, "  \"growth\": [\n");
+    for (unsigned g = 0; g < r->n_growth; ++g) {
+        fprintf(f,
+                "    {\"t_s\": %.9g, \"disp_rms_m\": [%.9g, %.9g, %.9g], "
+                "\"dyn_disp_rms_m\": [%.9g, %.9g, %.9g], \"vel_rms_mps\": [%.9g, %.9g, %.9g]}%s\n",
+                r->growth_t_s[g], r->growth_disp_m[g][0], r->growth_disp_m[g][1],
+                r->growth_disp_m[g][2], r->growth_dyn_m[g][0], r->growth_dyn_m[g][1],
+                r->growth_dyn_m[g][2], r->growth_vel_mps[g][0], r->growth_vel_mps[g][1],
+                r->growth_vel_mps[g][2], g + 1 < r->n_growth ? "," : "");
+    }
+    fprintf(f, "  ],\n");
+    fprintf(f, "  \"step_errors\": %u\n", r->step_errors);
+    fprintf(f, "}\n");
+    return fclose(f) == 0;
+}
+
+static double vmax3(const double v[3])
+{
+    return fmax(v[0], fmax(v[1], v[2]));
+}
+
+static const char *pf(int ok)
+{
+    return ok ? "PASS" : "FAIL";
+}
+
+static void print_table(const sim_run_config_t *rc, const sim_run_result_t *r)
+{
+    const int tactical = strcmp(rc->preset->name, "tactical") == 0;
+    printf("\nvpms-sim: scenario %s, %u run(s) from seed %llu, %.0f s, %s loop; "
+           "RMS over the last %.0f s, mean over runs; IMU1 axes (X fwd, Y up, Z right wing)\n",
+           rc->preset->name, rc->runs, (unsigned long long)rc->seed, rc->duration_s,
+           rc->correction == VPMS_OPEN_LOOP ? "open" : "closed", rc->stat_window_s);
+    printf("%-34s %11s %11s %11s   %s\n", "figure", "x", "y", "z", "paper (Figs. 2-5)");
+    printf("%-34s %11.5f %11.5f %11.5f   0.016-0.018\n", "displacement, total (m)", r->disp_rms_m[0],
+           r->disp_rms_m[1], r->disp_rms_m[2]);
+    printf("%-34s %11.5f %11.5f %11.5f\n", "  DS floor |DS systematic| (m)", r->ds_floor_m[0],
+           r->ds_floor_m[1], r->ds_floor_m[2]);
+    printf("%-34s %11.5f %11.5f %11.5f\n", "  filter 1-sigma (m)", r->disp_sigma_m[0],
+           r->disp_sigma_m[1], r->disp_sigma_m[2]);
+    printf("%-34s %11.5f %11.5f %11.5f   -\n", "displacement, dynamic (m)", r->dyn_disp_rms_m[0],
+           r->dyn_disp_rms_m[1], r->dyn_disp_rms_m[2]);
+    printf("%-34s %11.5f %11.5f %11.5f   0.002-0.005\n", "velocity (m/s)", r->vel_rms_mps[0],
+           r->vel_rms_mps[1], r->vel_rms_mps[2]);
+    printf("%-34s %11.5f %11.5f %11.5f   -\n", "acceleration (m/s^2)", r->acc_rms_mps2[0],
+           r->acc_rms_mps2[1], r->acc_rms_mps2[2]);
+    printf("%-34s %11.6f %11.6f %11.6f   0.0003-0.0004 (vertical)\n",
+           "acc bias error, IMU2 (m/s^2)", r->acc_bias_err_mps2[1][0], r->acc_bias_err_mps2[1][1],
+           r->acc_bias_err_mps2[1][2]);
+    printf("%-34s %11.4f %11.4f %11.4f   0.06-0.08 (horizontal)\n", "gyro bias error, IMU2 (deg/h)",
+           r->gyro_bias_err_degph[1][0], r->gyro_bias_err_degph[1][1], r->gyro_bias_err_degph[1][2]);
+    printf("%-34s %11.6f %11.6f %11.6f\n", "acc bias error, IMU1 (m/s^2)", r->acc_bias_err_mps2[0][0],
+           r->acc_bias_err_mps2[0][1], r->acc_bias_err_mps2[0][2]);
+    printf("%-34s %11.4f %11.4f %11.4f\n", "gyro bias error, IMU1 (deg/h)",
+           r->gyro_bias_err_degph[0][0], r->gyro_bias_err_degph[0][1], r->gyro_bias_err_degph[0][2]);
+    printf("%-34s %11.3f   (6 dof; 95%% interval of the mean: target 3-12)\n", "NEES mean (disp+vel)",
+           r->nees_mean);
+
+    printf("\nerror growth: RMS over the 10 s before t (mean over runs, x/y/z)\n");
+    printf("%8s  %-29s  %-29s  %-29s\n", "t (s)", "displacement total (m)", "dynamic (m)",
+           "velocity (m/s)");
+    for (unsigned g = 0; g < r->n_growth; ++g) {
+        printf("%8.0f  %9.5f %9.5f %9.5f  %9.5f %9.5f %9.5f  %9.5f %9.5f %9.5f\n", r->growth_t_s[g],
+               r->growth_disp_m[g][0], r->growth_disp_m[g][1], r->growth_disp_m[g][2],
+               r->growth_dyn_m[g][0], r->growth_dyn_m[g][1], r->growth_dyn_m[g][2],
+               r->growth_vel_mps[g][0], r->growth_vel_mps[g][1], r->growth_vel_mps[g][2]);
+    }
+
+    const double dyn_lim = tactical ? 0.005 : 0.004, vel_lim = tactical ? 0.004 : 0.002;
+    const double ds_sig = rc->preset->ds.bias_sigma_m;
+    int floor_ok = 1, sig_ok = 1;
+    for (int i = 0; i < 3; ++i) {
+        floor_ok &= fabs(r->disp_rms_m[i] - r->ds_floor_m[i]) <= 0.1 * r->ds_floor_m[i];
+        sig_ok &= fabs(r->disp_sigma_m[i] - ds_sig) <= 0.1 * ds_sig;
+    }
+    const double gyro_h = fmax(r->gyro_bias_err_degph[1][0], r->gyro_bias_err_degph[1][2]);
+    printf("\ntargets (issue 5; defined for closed loop, 20 runs, last 50 s of 300 s%s)\n",
+           (rc->runs == 20u && rc->correction == VPMS_CLOSED_LOOP && rc->duration_s == 300.0)
+               ? ""
+               : "; this run differs, indicative only");
+    printf("  %-58s %10.5f  %s\n", tactical ? "dynamic displacement RMS <= 0.005 m (max axis)"
+                                             : "dynamic displacement RMS <= 0.004 m (max axis)",
+           vmax3(r->dyn_disp_rms_m), pf(vmax3(r->dyn_disp_rms_m) <= dyn_lim));
+    printf("  %-58s %10.5f  %s\n", tactical ? "velocity RMS <= 0.004 m/s (max axis)"
+                                             : "velocity RMS <= 0.002 m/s (max axis)",
+           vmax3(r->vel_rms_mps), pf(vmax3(r->vel_rms_mps) <= vel_lim));
+    printf("  %-58s %10s  %s\n", "total displacement within 10% of the DS floor (each axis)", "",
+           pf(floor_ok));
+    printf("  %-58s %10s  %s\n", "  and the filter's sigma within 10% of the DS sigma", "",
+           pf(sig_ok));
+    printf("  %-58s %10.6f  %s\n", "vertical (Y) accelerometer bias error <= 0.0003 m/s^2",
+           r->acc_bias_err_mps2[1][1], pf(r->acc_bias_err_mps2[1][1] <= 0.0003));
+    printf("  %-58s %10.4f  %s\n", "horizontal (X, Z) gyro bias error <= 0.06 deg/h", gyro_h,
+           pf(gyro_h <= 0.06));
+    printf("  %-58s %10.3f  %s\n", "mean NEES (6 dof) in [3, 12]", r->nees_mean,
+           pf(r->nees_mean >= 3.0 && r->nees_mean <= 12.0));
+    if (r->step_errors != 0u) {
+        printf("  note: %u tick(s) returned %s\n", r->step_errors, vpms_status_str(r->first_error));
+    }
+}
+
+int main(int argc, char **argv)
+{
+    sim_run_config_t rc;
+    sim_run_config_default(&rc);
+    const char *out_dir = "out";
+    int quiet = 0;
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
+        unsigned long long u;
+        double d;
+        if (strcmp(a, "--quiet") == 0) {
+            quiet = 1;
+            continue;
+        }
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        }
+        if (v == NULL) {
+            fprintf(stderr, "vpms-sim: %s needs a value\n", a);
+            usage(stderr);
+            return 2;
+        }
+        ++i;
+        if (strcmp(a, "--scenario") == 0 || strcmp(a, "--preset") == 0) {
+            rc.preset = sim_preset_find(v);
+            if (rc.preset == NULL) {
+                fprintf(stderr, "vpms-sim: unknown scenario '%s' (paper, tactical)\n", v);
+                return 2;
+            }
+        } else if (strcmp(a, "--seed") == 0 && parse_u64(v, &u)) {
+            rc.seed = (uint64_t)u;
+        } else if (strcmp(a, "--runs") == 0 && parse_u64(v, &u) && u >= 1u && u <= 100000u) {
+            rc.runs = (unsigned)u;
+        } else if (strcmp(a, "--duration") == 0 && parse_double(v, &d) && d >= 1.0 && d <= 1e6) {
+            rc.duration_s = d;
+        } else if (strcmp(a, "--hp-corner") == 0 && parse_double(v, &d) && d > 0.0) {
+            rc.hp_corner_hz = d;
+        } else if (strcmp(a, "--correction") == 0 && strcmp(v, "closed") == 0) {
+            rc.correction = VPMS_CLOSED_LOOP;
+        } else if (strcmp(a, "--correction") == 0 && strcmp(v, "open") == 0) {
+            rc.correction = VPMS_OPEN_LOOP;
+        } else if (strcmp(a, "--out") == 0) {
+            out_dir = v;
+        } else {
+            fprintf(stderr, "vpms-sim: bad option or value: %s %s\n", a, v);
+            usage(stderr);
+            return 2;
+        }
+    }
+    rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
+    rc.progress = !quiet;
+    if (mkdir(out_dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "vpms-sim: cannot create %s: %s\n", out_dir, strerror(errno));
+        return 1;
+    }
+    char path[4096];
+    snprintf(path, sizeof path, "%s/errors.csv", out_dir);
+    rc.errors_csv = fopen(path, "w");
+    snprintf(path, sizeof path, "%s/estimates.csv", out_dir);
+    rc.estimates_csv = fopen(path, "w");
+    if (rc.errors_csv == NULL || rc.estimates_csv == NULL) {
+        fprintf(stderr, "vpms-sim: cannot write in %s\n", out_dir);
+        return 1;
+    }
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    static sim_run_result_t res;
+    const vpms_status_t st = sim_run(&rc, &res);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    fclose(rc.errors_csv);
+    fclose(rc.estimates_csv);
+    if (st != VPMS_OK) {
+        fprintf(stderr, "vpms-sim: simulation failed: %s\n", vpms_status_str(st));
+        return 1;
+    }
+    snprintf(path, sizeof path, "%s/summary.json", out_dir);
+    if (!write_summary(path, &rc, &res)) {
+        fprintf(stderr, "vpms-sim: cannot write %s\n", path);
+        return 1;
+    }
+    print_table(&rc, &res);
+    const double wall = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    const double simulated = rc.duration_s * (double)rc.runs;
+    printf("\nspeed: %.1f s simulated in %.2f s wall: %.0fx real time\n", simulated, wall,
+           wall > 0.0 ? simulated / wall : 0.0);
+    printf("outputs: %s/errors.csv, %s/estimates.csv, %s/summary.json\n", out_dir, out_dir,
+           out_dir);
+    return 0;
+}
