@@ -21,11 +21,11 @@ CORE_WARN := -std=c99 -pedantic -Wall -Wextra -Wconversion -Wshadow \
 # (test code mixes ints and doubles freely; the core is where it matters).
 HOST_WARN := -std=c99 -Wall -Wextra -Wshadow -Werror
 CPPFLAGS  += -Iinclude
-HOST_CPPFLAGS := $(CPPFLAGS) -D_POSIX_C_SOURCE=200809L -Itools -Itest/support -Iport
+HOST_CPPFLAGS := $(CPPFLAGS) -D_POSIX_C_SOURCE=200809L -Itools -Itools/sim -Itest/support -Iport
 
 CORE_SRCS := $(sort $(wildcard src/*.c))
 CORE_OBJS := $(CORE_SRCS:src/%.c=$(BUILD)/obj/src/%.o)
-SIM_SRCS  := $(sort $(wildcard tools/sim/*.c))
+SIM_SRCS  := $(sort $(wildcard tools/sim/*.c port/sim/*.c port/posix/*.c))
 SIM_OBJS  := $(SIM_SRCS:%.c=$(BUILD)/obj/%.o)
 TSUP_SRCS := $(sort $(wildcard test/support/*.c))
 TSUP_OBJS := $(TSUP_SRCS:%.c=$(BUILD)/obj/%.o)
@@ -34,6 +34,8 @@ TESTS     := $(TEST_SRCS:test/%.c=$(BUILD)/test/%)
 BENCH_SRCS := $(sort $(wildcard tools/bench/bench_*.c))
 BENCHES   := $(BENCH_SRCS:tools/bench/%.c=$(BUILD)/bench/%)
 HDRS      := $(wildcard include/vpms/*.h)
+TOOL_SRCS := $(sort $(wildcard tools/vpms-*.c))
+TOOLS     := $(TOOL_SRCS:tools/%.c=$(BUILD)/%)
 
 LIB      := $(BUILD)/libvpms.a
 SIMLIB   := $(BUILD)/libvpmssim.a
@@ -42,7 +44,7 @@ LDLIBS_HOST := -lm
 LDLIBS_TEST := -lcmocka -lm
 
 .PHONY: all lib tests check check-asan cross bench demo deps clean
-all: lib $(SIMLIB)
+all: lib $(SIMLIB) $(TOOLS)
 
 lib: $(LIB)
 
@@ -74,7 +76,11 @@ $(BUILD)/bench/%: tools/bench/%.c $(LIB) $(SIMLIB) $(TSUPLIB) $(HDRS)
 	@mkdir -p $(@D)
 	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) $< -o $@ $(TSUPLIB) $(SIMLIB) $(LIB) $(LDLIBS_HOST)
 
-tests: $(TESTS)
+$(BUILD)/vpms-%: tools/vpms-%.c $(LIB) $(SIMLIB) $(HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) $< -o $@ $(SIMLIB) $(LIB) $(LDLIBS_HOST)
+
+tests: $(TESTS) $(TOOLS)
 
 deps:
 	@sh tools/deps.sh
