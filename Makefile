@@ -129,3 +129,109 @@ bench: $(BENCHES)
 
 clean:
 	rm -rf $(BUILD)
+
+# ---- LCM (issue 6) ----
+# Message types port/lcm/types/*.lcm -> lcm-gen C into $(BUILD)/lcm (never
+# committed), compiled WITHOUT -Werror (the generated C has -Wpedantic
+# warnings). The LCM port, streamer and tools link $(BUILD)/libvpmslcm.a and
+# pkg-config's lcm (needs libglib2.0-dev). Nothing here is under the wildcards
+# above, so builds without LCM installed are unaffected.
+#   make lcm-tools   vpms-bench, vpms-log2csv, vpms-lcm-stream
+#   make lcm-check   LCM tests (memq round trips, port, UDP end to end, replay)
+#   make cross-lcm   no-pubsub output/health encode+decode for Cortex-M7, no heap
+#   make bench-lcm   message rate and latency -> build/bench.json keys lcm_*
+#   make lcm-spy     Java type jar + lcm-spy on the types
+LCM_TYPES     := $(sort $(wildcard port/lcm/types/*.lcm))
+LCM_GEN       := $(BUILD)/lcm/gen
+LCM_GEN_C     := $(LCM_TYPES:port/lcm/types/%.lcm=$(LCM_GEN)/vpms_%.c)
+LCM_GEN_OBJS  := $(LCM_GEN_C:%.c=%.o)
+LCM_PKG_CFLAGS := $(shell pkg-config --cflags lcm 2>/dev/null)
+LCM_PKG_LIBS  := $(shell pkg-config --libs lcm 2>/dev/null || echo -llcm)
+LCM_CPPFLAGS  := $(HOST_CPPFLAGS) -I$(LCM_GEN) $(LCM_PKG_CFLAGS)
+LCM_PORT_SRCS := $(sort $(wildcard port/lcm/*.c))
+LCM_PORT_OBJS := $(LCM_PORT_SRCS:port/lcm/%.c=$(BUILD)/lcm/obj/%.o)
+LCM_PORT_HDRS := $(wildcard port/lcm/*.h)
+LCMLIB        := $(BUILD)/libvpmslcm.a
+LCM_PROGS     := $(BUILD)/vpms-bench $(BUILD)/vpms-log2csv $(BUILD)/vpms-lcm-stream
+LCM_TEST_SRCS := $(sort $(wildcard test/lcm/test_*.c))
+LCM_TESTS     := $(LCM_TEST_SRCS:test/lcm/%.c=$(BUILD)/lcm/test/%)
+LCM_SCRIPTS   := $(sort $(wildcard test/lcm/*.sh))
+
+.PHONY: lcm-gen lcm-tools lcm-tests lcm-check cross-lcm bench-lcm lcm-spy lcm-jar
+
+lcm-gen: $(LCM_GEN)/.stamp
+$(LCM_GEN)/.stamp: $(LCM_TYPES)
+	@mkdir -p $(LCM_GEN)
+	lcm-gen -c --c-cpath $(LCM_GEN) --c-hpath $(LCM_GEN) $(LCM_TYPES)
+	@touch $@
+$(LCM_GEN_C): $(LCM_GEN)/.stamp
+
+$(LCM_GEN)/%.o: $(LCM_GEN)/%.c $(LCM_GEN)/.stamp
+	$(CC) -std=c99 $(CFLAGS) $(LCM_PKG_CFLAGS) -I$(LCM_GEN) -c $< -o $@
+
+$(BUILD)/lcm/obj/%.o: port/lcm/%.c $(LCM_PORT_HDRS) $(HDRS) $(LCM_GEN)/.stamp
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) -c $< -o $@
+
+$(LCMLIB): $(LCM_GEN_OBJS) $(LCM_PORT_OBJS)
+	rm -f $@ && $(AR) rcs $@ $^
+
+LCM_LINK = $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PKG_LIBS) -lm
+$(BUILD)/vpms-bench: tools/lcm/vpms-bench.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCM_LINK)
+$(BUILD)/vpms-log2csv: tools/lcm/vpms-log2csv.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCM_LINK)
+$(BUILD)/vpms-lcm-stream: tools/lcm/vpms-lcm-stream.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCM_LINK)
+
+$(BUILD)/lcm/test/%: test/lcm/%.c $(LCMLIB) $(SIMLIB) $(TSUPLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCMLIB) $(TSUPLIB) $(SIMLIB) $(LIB) $(LCM_PKG_LIBS) -lcmocka -lm
+
+lcm-tools: $(LCM_PROGS)
+lcm-tests: $(LCM_TESTS) $(LCM_PROGS)
+
+# The lead adds lcm-check to `check` (after `tests`).
+lcm-check: lcm-tests
+	@sh tools/run-tests.sh $(LCM_TESTS)
+	@for s in $(LCM_SCRIPTS); do sh $$s $(BUILD) || exit 1; done
+
+# Firmware telemetry: the output and health messages generated with
+# --c-no-pubsub, cross-compiled, linked with --gc-sections into an image that
+# encodes and decodes them; it must not reference the heap or stdio.
+LCM_NP        := $(BUILD)/lcm-nopubsub
+LCM_NP_TYPES  := $(addprefix port/lcm/types/,output_msg_t.lcm health_msg_t.lcm \
+                   filter_health_msg_t.lcm sensor_health_msg_t.lcm)
+LCM_NP_C      := $(LCM_NP_TYPES:port/lcm/types/%.lcm=$(LCM_NP)/vpms_%.c)
+LCM_NP_OBJS   := $(LCM_NP_C:%.c=%.o) $(LCM_NP)/telemetry_m7.o
+$(LCM_NP)/.stamp: $(LCM_NP_TYPES)
+	@mkdir -p $(LCM_NP)/lcm
+	lcm-gen -c --c-no-pubsub --c-cpath $(LCM_NP) --c-hpath $(LCM_NP) $(LCM_NP_TYPES)
+	cp "$$(pkg-config --variable=includedir lcm 2>/dev/null || echo /usr/include)/lcm/lcm_coretypes.h" $(LCM_NP)/lcm/
+	@touch $@
+$(LCM_NP_C): $(LCM_NP)/.stamp
+$(LCM_NP)/%.o: $(LCM_NP)/%.c $(LCM_NP)/.stamp
+	$(XCC) -std=c99 $(XFLAGS) -I$(LCM_NP) -c $< -o $@
+$(LCM_NP)/telemetry_m7.o: port/lcm/cross/telemetry_m7.c $(LCM_NP)/.stamp
+	$(XCC) $(CORE_WARN) $(XFLAGS) $(CPPFLAGS) -isystem $(LCM_NP) -c $< -o $@
+$(LCM_NP)/telemetry_m7.elf: $(LCM_NP_OBJS)
+	$(XCC) $(XFLAGS) -nostartfiles --specs=nosys.specs -Wl,--gc-sections \
+	  -Wl,-e,vpms_telemetry_selftest $^ -o $@
+cross-lcm: $(LCM_NP)/telemetry_m7.elf
+	@sh port/lcm/cross/check-nopubsub.sh $(CROSS_COMPILE) $<
+
+bench-lcm: $(LCM_PROGS)
+	@sh tools/lcm/bench-lcm.sh $(BUILD)
+
+# Java type jar for lcm-spy (Debian's wrapper passes -Xincgc, which Java 17
+# rejects: start lcm.spy.Spy directly).
+LCM_JAVA_CP := /usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar
+lcm-jar: $(BUILD)/lcm/vpms_types.jar
+$(BUILD)/lcm/vpms_types.jar: $(LCM_TYPES)
+	@rm -rf $(BUILD)/lcm/java && mkdir -p $(BUILD)/lcm/java/src $(BUILD)/lcm/java/classes
+	lcm-gen -j --jpath $(BUILD)/lcm/java/src $(LCM_TYPES)
+	javac -nowarn -cp /usr/share/java/lcm.jar -d $(BUILD)/lcm/java/classes $$(find $(BUILD)/lcm/java/src -name '*.java')
+	jar cf $@ -C $(BUILD)/lcm/java/classes .
+lcm-spy: lcm-jar
+	CLASSPATH=$(BUILD)/lcm/vpms_types.jar java -Djava.net.preferIPv4Stack=true -Xmx128m \
+	  -cp $(LCM_JAVA_CP):$(BUILD)/lcm/vpms_types.jar lcm.spy.Spy $(if $(LCM_URL),--lcm-url=$(LCM_URL))

@@ -12,20 +12,22 @@ static void imu_spec_default(vpms_imu_spec_t *s)
     /* Paper, section 8: systematic errors and the sigma of the random components
      * "of the order of 0.3 deg/h, 0.001 m/s^2". Read here as: bias sigma as stated;
      * white noise of that per-sample sigma at the 1000 Hz IMU rate (density =
-     * sigma / sqrt(1000 Hz)); a first-order Markov component of that sigma with a
-     * 100 s correlation time. Scale and misalignment are not given: 100 ppm and
-     * 0.1 mrad, typical of a calibrated MEMS unit. */
+     * sigma / sqrt(1000 Hz)). The paper names first-order Markov components but
+     * gives no figures: 10 % of the systematic sigma with a 300 s correlation
+     * time (a Markov part as large as the bias would make the two inseparable
+     * within the paper's 300 s). Scale and misalignment are not given either:
+     * 100 ppm and 0.1 mrad, typical of a calibrated MEMS unit. */
     const double rate_hz = (double)VPMS_DEFAULT_IMU_RATE_HZ;
     s->gyro_bias_sigma_rad_s = 0.3 * DEG_PER_H;
     s->gyro_arw_rad_s_rthz = 0.3 * DEG_PER_H / sqrt(rate_hz);
-    s->gyro_markov_sigma_rad_s = 0.3 * DEG_PER_H;
-    s->gyro_markov_tau_s = 100.0;
+    s->gyro_markov_sigma_rad_s = 0.03 * DEG_PER_H;
+    s->gyro_markov_tau_s = 300.0;
     s->gyro_scale_sigma = 1e-4;
     s->gyro_mis_sigma_rad = 1e-4;
     s->acc_bias_sigma_mps2 = 1e-3;
     s->acc_vrw_mps2_rthz = 1e-3 / sqrt(rate_hz);
-    s->acc_markov_sigma_mps2 = 1e-3;
-    s->acc_markov_tau_s = 100.0;
+    s->acc_markov_sigma_mps2 = 1e-4;
+    s->acc_markov_tau_s = 300.0;
     s->acc_scale_sigma = 1e-4;
     s->acc_mis_sigma_rad = 1e-4;
     s->max_rate_rad_s = 2000.0 * DEG;   /* +-2000 deg/s, a common MEMS range */
@@ -67,6 +69,7 @@ void vpms_config_default(vpms_config_t *cfg)
     cfg->ns.lever_sigma_m = 0.01;
     cfg->ns.virtual_sigma_m = 0.01;
     cfg->ns.max_age_s = 0.5;
+    cfg->ns.attitude_sigma_rad = 5e-4;
 }
 
 /* Finite and within [lo, hi]. */
@@ -166,5 +169,6 @@ vpms_status_t vpms_config_validate(const vpms_config_t *cfg, const char **bad_fi
     CHECK(in_range(cfg->ns.lever_sigma_m, 0.0, 10.0), "ns.lever_sigma_m");
     CHECK(in_range(cfg->ns.virtual_sigma_m, 1e-6, 10.0), "ns.virtual_sigma_m");
     CHECK(in_range(cfg->ns.max_age_s, 1e-3, 10.0), "ns.max_age_s");
+    CHECK(in_range(cfg->ns.attitude_sigma_rad, 0.0, 0.1), "ns.attitude_sigma_rad");
     return VPMS_OK;
 }

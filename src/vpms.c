@@ -85,6 +85,7 @@ struct vpms_sys {
     vpms_ns_sample_t ns;                 /* latest accepted NS sample */
     double a_m1_at_ns[3][3];             /* IMU1 attitude when it arrived */
     int have_ns;
+    int ns_fresh;                        /* an NS sample arrived since the last epoch */
     vpms_ds_sample_t ds;                 /* DS sample of the current epoch */
     int have_ds;
     vpms_sensor_health_t health[VPMS_N_SENSORS];
@@ -412,6 +413,7 @@ static void ns_for_tick(struct vpms_sys *s, int64_t t_us)
         s->ns = s->ns_q[r->head];
         ring_pop(r);
         s->have_ns = 1;
+        s->ns_fresh = 1;
         s->health[VPMS_SENSOR_NS].accepted++;
         if (s->cfg.use_imu1) {
             vpms_m3_copy(CM3(s->mech[VPMS_IMU1].a_body_to_ecef), s->a_m1_at_ns);
@@ -531,6 +533,15 @@ static vpms_status_t feedback(struct vpms_sys *s, int which, double dx[N_MAX])
     if (st == VPMS_OK) {
         st = vpms_em_apply_correction(&f->est, dx);
     }
+    if (st == VPMS_OK && which == VPMS_IMU1) {
+        /* The NS attitude is carried forward with IMU1's rotation since the NS
+         * sample (ns_at); a correction is not a rotation, so the stored IMU1
+         * attitude takes it too. */
+        double rot[3][3], a[3][3];
+        vpms_m3_exp(&dx[VPMS_EM_THETA], rot);
+        vpms_m3_mul(CM3(rot), CM3(s->a_m1_at_ns), a);
+        vpms_m3_copy(CM3(a), s->a_m1_at_ns);
+    }
     return st;
 }
 
@@ -547,6 +558,48 @@ static void ns_at(const struct vpms_sys *s, int64_t t_us, double r_n[3], double 
     } else {
         vpms_m3_copy(CM3(s->ns.a_ns_to_ecef), a_ns);
     }
+}
+
+/*
+ * IMU1 attitude measured by the NS: with A_M1 = (E - K_theta) A_true and the
+ * NS attitude standing for A_true, M = A_M1 A_NS^T = E - K_theta, so
+ * theta = vee of -(M - M^T)/2; H = E on theta, L1 = sigma^2 E. Both attitudes
+ * are taken at the NS sample's tick.
+ */
+static vpms_status_t attitude_update(struct vpms_sys *s, filt_t *f)
+{
+    const int closed = (s->cfg.correction == VPMS_CLOSED_LOOP);
+    double m[3][3], z[3], h[3][N_MAX], l1[3][3], dx[N_MAX];
+    int gated = 0;
+    vpms_m3_mult(CM3(s->a_m1_at_ns), CM3(s->ns.a_ns_to_ecef), m);
+    z[0] = 0.5 * (m[1][2] - m[2][1]);
+    z[1] = 0.5 * (m[2][0] - m[0][2]);
+    z[2] = 0.5 * (m[0][1] - m[1][0]);
+    memset(h, 0, sizeof h);
+    memset(l1, 0, sizeof l1);
+    const double var = s->cfg.ns.attitude_sigma_rad * s->cfg.ns.attitude_sigma_rad;
+    for (int i = 0; i < 3; ++i) {
+        h[i][VPMS_EM_THETA + i] = 1.0;
+        l1[i][i] = var;
+    }
+    if (closed) {
+        memset(dx, 0, sizeof dx);
+    } else {
+        memcpy(dx, f->dx, sizeof dx);
+    }
+    vpms_status_t st = measure(s, f, z, h, l1, dx, &gated);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (gated) {
+        s->health[VPMS_SENSOR_NS].rejected_gate++;
+        return VPMS_OK;
+    }
+    if (closed) {
+        return feedback(s, VPMS_IMU1, dx);
+    }
+    memcpy(f->dx, dx, sizeof dx);
+    return VPMS_OK;
 }
 
 static void filter_epoch(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
@@ -590,6 +643,16 @@ static void filter_epoch(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
     ns_at(s, t_us, r_n, a_ns);
     double h[3][N_MAX], l1[3][3], z[3], dx[N_MAX];
     int gated = 0;
+
+    /* IMU1 attitude from the NS (beyond the paper, see vpms_ns_spec_t). */
+    if (s->cfg.use_imu1 && !s->filt[VPMS_IMU1].bad && s->ns_fresh &&
+        s->cfg.ns.attitude_sigma_rad > 0.0) {
+        vpms_status_t st = attitude_update(s, &s->filt[VPMS_IMU1]);
+        if (st != VPMS_OK) {
+            *worst = st;
+        }
+    }
+    s->ns_fresh = 0;
 
     /* IMU1: z = R_M1 - (R_N + A_NS (R_K1 - dR_IS)) */
     double r_k1c[3];

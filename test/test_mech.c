@@ -244,6 +244,8 @@ static void test_stationary_one_hour(void **state)
         }
     }
     assert_true(fabs(vpms_mech_time_s(&m) - 3600.0) < 1e-9);
+    /* perfect stationary inputs give U' = 0 to rounding */
+    assert_true(vpms_v3_norm(m.du_ecef) < 1e-12);
     printf("  stationary 1 h: pos %.2e m, vel %.2e m/s, att %.2e rad\n", e.pos, e.vel, e.att);
     assert_true(e.pos <= 1e-3);
     assert_true(e.att <= 1e-8);
@@ -473,10 +475,20 @@ static void test_correct(void **state)
     assert_true(vpms_m3_angle_between(CM3(want), CM3(m2.a_body_to_ecef)) < 1e-15);
     assert_true(fabs(m2.u_ecef[1] - (m1.u_ecef[1] - du[1])) < 1e-15);
     const double tc = vpms_mech_time_s(&m1);
+    double dv_want[3] = { 0, 0, 0 };
     for (long k = 3001; k <= 4000; ++k) {
         assert_int_equal(vpms_traj_eval(&tr, (double)k * m1.dt_s, &s), VPMS_OK);
         assert_int_equal(vpms_mech_step(&m1, s.omega_body, s.n_body), VPMS_OK);
         assert_int_equal(vpms_mech_step(&m2, s.omega_body, s.n_body), VPMS_OK);
+        /* expected velocity parting: int (exp(K_theta(t)) - E) f1 dt */
+        double r3k[3][3], thk[3], ek[3][3], rf[3];
+        vpms_m3_r3(VPMS_EARTH_RATE_RAD_S * (vpms_mech_time_s(&m1) - tc), r3k);
+        vpms_m3_mul_v(CM3(r3k), th, thk);
+        vpms_m3_exp(thk, ek);
+        vpms_m3_mul_v(CM3(ek), m1.f_ecef, rf);
+        for (int i = 0; i < 3; ++i) {
+            dv_want[i] += m1.dt_s * (rf[i] - m1.f_ecef[i]);
+        }
     }
     double r3[3][3], thr[3];
     vpms_m3_r3(VPMS_EARTH_RATE_RAD_S * (vpms_mech_time_s(&m1) - tc), r3);
@@ -484,12 +496,16 @@ static void test_correct(void **state)
     vpms_m3_exp(thr, e);
     vpms_m3_mul(CM3(e), CM3(m1.a_body_to_ecef), want);
     assert_true(vpms_m3_angle_between(CM3(want), CM3(m2.a_body_to_ecef)) < 1e-13);
-    /* the tilted specific force makes the velocities part as theta x f t */
-    double dv[3];
+    /* the tilted specific force makes the velocities part; the remainder is
+     * Coriolis of dU and the gravity gradient over dR (~1e-5 m/s each) */
+    double dv[3], dd[3];
     vpms_v3_sub(m2.u_ecef, m1.u_ecef, dv);
     vpms_v3_add(dv, du, dv);
-    assert_true(vpms_v3_norm(dv) < 1.2 * vpms_v3_norm(th) * 9.9 * 1.0 + 1e-3);
-    assert_true(vpms_v3_norm(dv) > 0.5 * vpms_v3_norm(th) * 9.8 * 1.0 * 0.9);
+    vpms_v3_sub(dv, dv_want, dd);
+    printf("  correction: velocity parting %.3e m/s, vs tilted-force integral %.1e\n",
+           vpms_v3_norm(dv), vpms_v3_norm(dd));
+    assert_true(vpms_v3_norm(dv_want) > 1e-2);
+    assert_true(vpms_v3_norm(dd) < 1e-4);
 }
 
 /* Start-up sequence and determinism. */

@@ -9,7 +9,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "rng.h"
+#include "sim/rng.h"
 #include "sim/scenario.h"
 #include "vpms/vmath.h"
 

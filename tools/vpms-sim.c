@@ -17,6 +17,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "sim/run.h"
 
@@ -43,56 +44,6 @@ static int parse_double(const char *s, double *v)
     errno = 0;
     *v = strtod(s, &end);
     return errno == 0 && end != s && *end == '\0' && isfinite(*v);
-}
-
-static void json_v3(FILE *f, const char *key, const double v[3], int last)
-{
-    fprintf(f, "  \"%s\": [%.9g, %.9g, %.9g]%s\n", key, v[0], v[1], v[2], last ? "" : ",");
-}
-
-static int write_summary(const char *path, const sim_run_config_t *rc, const sim_run_result_t *r)
-{
-    FILE *f = fopen(path, "w");
-    if (f == NULL) {
-        return 0;
-    }
-    fprintf(f, "{\n");
-    fprintf(f, "  \"scenario\": \"%s\",\n", rc->preset->name);
-    fprintf(f, "  \"seed\": %llu,\n", (unsigned long long)rc->seed);
-    fprintf(f, "  \"runs\": %u,\n", rc->runs);
-    fprintf(f, "  \"duration_s\": %.9g,\n", rc->duration_s);
-    fprintf(f, "  \"correction\": \"%s\",\n", rc->correction == VPMS_OPEN_LOOP ? "open" : "closed");
-    fprintf(f, "  \"stat_window_s\": %.9g,\n", rc->stat_window_s);
-    fprintf(f, "  \"hp_corner_hz\": %.9g,\n", rc->hp_corner_hz);
-    json_v3(f, "disp_rms_m", r->disp_rms_m, 0);
-    json_v3(f, "dyn_disp_rms_m", r->dyn_disp_rms_m, 0);
-    json_v3(f, "vel_rms_mps", r->vel_rms_mps, 0);
-    json_v3(f, "acc_rms_mps2", r->acc_rms_mps2, 0);
-    json_v3(f, "disp_sigma_m", r->disp_sigma_m, 0);
-    json_v3(f, "vel_sigma_mps", r->vel_sigma_mps, 0);
-    json_v3(f, "ds_floor_m", r->ds_floor_m, 0);
-    json_v3(f, "acc_bias_err_mps2", r->acc_bias_err_mps2[1], 0);
-    json_v3(f, "gyro_bias_err_degph", r->gyro_bias_err_degph[1], 0);
-    json_v3(f, "acc_bias_sigma_mps2", r->acc_bias_sigma_mps2[1], 0);
-    json_v3(f, "gyro_bias_sigma_degph", r->gyro_bias_sigma_degph[1], 0);
-    json_v3(f, "imu1_acc_bias_err_mps2", r->acc_bias_err_mps2[0], 0);
-    json_v3(f, "imu1_gyro_bias_err_degph", r->gyro_bias_err_degph[0], 0);
-    fprintf(f, "  \"nees_mean\": %.9g,\n", r->nees_mean);
-    fprintf(f, "  \"nees_dof\": 6,\n");
-    fprintf(f, "  \"growth\": [\n");
-    for (unsigned g = 0; g < r->n_growth; ++g) {
-        fprintf(f,
-                "    {\"t_s\": %.9g, \"disp_rms_m\": [%.9g, %.9g, %.9g], "
-                "\"dyn_disp_rms_m\": [%.9g, %.9g, %.9g], \"vel_rms_mps\": [%.9g, %.9g, %.9g]}%s\n",
-                r->growth_t_s[g], r->growth_disp_m[g][0], r->growth_disp_m[g][1],
-                r->growth_disp_m[g][2], r->growth_dyn_m[g][0], r->growth_dyn_m[g][1],
-                r->growth_dyn_m[g][2], r->growth_vel_mps[g][0], r->growth_vel_mps[g][1],
-                r->growth_vel_mps[g][2], g + 1 < r->n_growth ? "," : "");
-    }
-    fprintf(f, "  ],\n");
-    fprintf(f, "  \"step_errors\": %u\n", r->step_errors);
-    fprintf(f, "}\n");
-    return fclose(f) == 0;
 }
 
 static double vmax3(const double v[3])
@@ -232,7 +183,7 @@ int main(int argc, char **argv)
         }
     }
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
-    rc.progress = !quiet;
+    rc.progress = quiet ? 0 : (isatty(fileno(stderr)) ? 1 : 2);
     if (mkdir(out_dir, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "vpms-sim: cannot create %s: %s\n", out_dir, strerror(errno));
         return 1;
@@ -258,7 +209,8 @@ int main(int argc, char **argv)
         return 1;
     }
     snprintf(path, sizeof path, "%s/summary.json", out_dir);
-    if (!write_summary(path, &rc, &res)) {
+    FILE *js = fopen(path, "w");
+    if (js == NULL || !sim_write_summary(js, &rc, &res) || fclose(js) != 0) {
         fprintf(stderr, "vpms-sim: cannot write %s\n", path);
         return 1;
     }

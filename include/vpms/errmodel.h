@@ -67,14 +67,14 @@
  * drive as entering the Markov state only; the neglected cross-covariance per
  * step is ~ g^2 T^2 / 2 against the g^2 T it accompanies.
  * Cost (multiply-adds, both filters; divisions, copies and E not counted):
- *   one Horner step (Fxx T) B, 15 columns             : 354
- *   Psi: N - 1 such steps (the first is B = E)         : 354 (N - 1)
- *   Phi_aa, Phi_am = rows a of E + (Fxx T) Psi         : 330
+ *   one Horner step (Fxx T) B, 15 columns (22 per column + 24) : 354
+ *   Psi: N such steps                                  : 354 N
+ *   Phi_aa, Phi_am = rows a of E + (Fxx T) Psi         : 354
  *   Phi_ab = T Psi_a,{theta,dU} Fxy (3x12 gyro, 3x9 acc) : 567
- *   Gamma_a (white), gamma_a_markov                   : 216
- *   scaling F by T, the DS Markov diagonal             : ~100
- *   total, N = 3                                       : ~1900
- *   (a dense 51x51 series of order 4 is ~400 000).
+ *   Gamma_a (white 162), gamma_a_markov (54)           : 216
+ *   scaling F by T, the DS Markov diagonal             : ~60
+ *   total, N = 3: ~2260 (host: ~19 k instructions per call with the argument
+ *   checks, bench_errmodel; N = 6: ~27 k). A dense 66x66 series is ~300 000 per term.
  *
  * ## Linearisation point
  * The system layer feeds vpms_em_accum_add() once per mechanisation step with
@@ -259,7 +259,7 @@ void vpms_em_accum_reset(vpms_em_accum_t *acc);
 /**
  * @brief Add one mechanisation step: corrected A_O/E (body -> ECS), body rate
  *        (rad/s, ACS), specific force (m/s^2, ACS), position (m, ECS).
- * Cost: 63 multiply-adds.
+ * Cost: 54 multiply-adds and 9 additions.
  * @return VPMS_OK; VPMS_E_NULL; VPMS_E_NONFINITE (any input NaN/Inf);
  *         VPMS_E_FULL (VPMS_EM_ACCUM_MAX samples already held).
  */
@@ -381,7 +381,8 @@ vpms_status_t vpms_em_correct_lever(const vpms_em_estimates_t *est,
  * @brief Add the sensor-error part of a Kalman correction (dx = K z, internal
  *        order, entries [0, n) used) to the estimates. The navigation part
  *        (theta, dU, dR) is the caller's: it corrects the mechanisation.
- * @return VPMS_OK; VPMS_E_NULL; VPMS_E_NONFINITE (a used entry NaN/Inf).
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_CONFIG (est not initialised: bad kind);
+ *         VPMS_E_NONFINITE (a used entry NaN/Inf).
  */
 vpms_status_t vpms_em_apply_correction(vpms_em_estimates_t *est,
                                        const double dx_internal[VPMS_EM_N_MAX]);

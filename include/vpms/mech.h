@@ -40,7 +40,9 @@
  *    omega_k x omega_{k+1}) model of point samples.
  *    First propagation (only samples 0 and 1): linear model, int omega =
  *    T (omega_0 + omega_1) / 2, coning term T^2/12 omega_0 x omega_1
- *    (local error O(T^3), once).
+ *    (local error T^3 |omega''| / 12, once: 4.5e-8 rad for the 1 deg 5 Hz
+ *    cone at 1 kHz, the largest part of that test's error; the remaining
+ *    drift there is ~1e-10 rad/s against 7.9e-7 rad/s for the linear model).
  * 2. Specific force. f(t) = A_O/E(t) n_O(t) (ECS) is formed at the ticks with
  *    the tick attitudes, so the product of rotating attitude and force --
  *    the rotation and sculling terms of body-frame increment algorithms --
@@ -180,7 +182,7 @@ vpms_status_t vpms_mech_step(vpms_mech_t *m, const double omega_body[3],
  *
  * The stored specific-force history is rotated with the attitude so the next
  * step's quadrature stays consistent; g_N and dU/dt are re-evaluated at R-hat.
- * Any argument may be NULL-free zero vectors; none may be NULL.
+ * Pass zero vectors for the parts not being corrected; none may be NULL.
  * @param theta_ecef small rotation theta (rad, ECS): estimated tilt of the
  *        computed ECS, A_C = (E - K_theta) A_true
  * @param du_ecef velocity error estimate, m/s (ECS)

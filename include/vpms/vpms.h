@@ -136,6 +136,12 @@ typedef struct {
     double lever_sigma_m;        /**< 1-sigma of the stored R_K1 error (eq. 7.8, IS) */
     double virtual_sigma_m;      /**< IMU1 virtual measurement noise (eq. 7.6), per sample */
     double max_age_s;            /**< NS older than this at an update -> no measurement */
+    /** 1-sigma (rad, per axis, per NS sample) of the NS attitude as a measurement
+     *  of IMU1's attitude: NS attitude noise plus the fuselage flex between the
+     *  NS and IMU1 mountings (IMU1's axes are nominally the NS's). Beyond the
+     *  paper: parked, IMU1's heading is unobservable from positions, and eq. 8.2
+     *  projects the 8.5 m wing vector with it. 0 disables the measurement. */
+    double attitude_sigma_rad;
 } vpms_ns_spec_t;
 
 /** Initial navigation uncertainty of each IMU (eqs. 7.7, 7.8). */

@@ -180,10 +180,13 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             }
             ++res->ticks;
             const double t_s = (double)t_us * 1e-6;
-            if (rc->progress && k % (int64_t)p->imu_rate_hz == 0) {
+            if (rc->progress == 1 && k % (int64_t)p->imu_rate_hz == 0) {
                 fprintf(stderr, "\rvpms-sim: run %u/%u  t = %6.1f / %.1f s", run + 1u, rc->runs,
                         t_s, rc->duration_s);
                 fflush(stderr);
+            } else if (rc->progress == 2 && k % (30 * (int64_t)p->imu_rate_hz) == 0) {
+                fprintf(stderr, "vpms-sim: run %u/%u  t = %6.1f / %.1f s\n", run + 1u, rc->runs,
+                        t_s, rc->duration_s);
             }
             if (rc->estimates_csv != NULL && run == 0u && k % est_every == 0) {
                 FILE *f = rc->estimates_csv;
@@ -249,7 +252,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
                 }
             }
         }
-        if (rc->progress) {
+        if (rc->progress == 1) {
             fprintf(stderr, "\n");
         }
         /* per-run figures -> means over runs */
@@ -320,4 +323,52 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
     }
     res->nees_mean = (nees_n > 0) ? nees_sum / (double)nees_n : NAN;
     return VPMS_OK;
+}
+
+static void json_v3(FILE *f, const char *key, const double v[3], int last)
+{
+    fprintf(f, "  \"%s\": [%.9g, %.9g, %.9g]%s\n", key, v[0], v[1], v[2], last ? "" : ",");
+}
+
+int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_t *r)
+{
+    if (f == NULL || rc == NULL || r == NULL) {
+        return 0;
+    }
+    fprintf(f, "{\n");
+    fprintf(f, "  \"scenario\": \"%s\",\n", rc->preset->name);
+    fprintf(f, "  \"seed\": %llu,\n", (unsigned long long)rc->seed);
+    fprintf(f, "  \"runs\": %u,\n", rc->runs);
+    fprintf(f, "  \"duration_s\": %.9g,\n", rc->duration_s);
+    fprintf(f, "  \"correction\": \"%s\",\n", rc->correction == VPMS_OPEN_LOOP ? "open" : "closed");
+    fprintf(f, "  \"stat_window_s\": %.9g,\n", rc->stat_window_s);
+    fprintf(f, "  \"hp_corner_hz\": %.9g,\n", rc->hp_corner_hz);
+    json_v3(f, "disp_rms_m", r->disp_rms_m, 0);
+    json_v3(f, "dyn_disp_rms_m", r->dyn_disp_rms_m, 0);
+    json_v3(f, "vel_rms_mps", r->vel_rms_mps, 0);
+    json_v3(f, "acc_rms_mps2", r->acc_rms_mps2, 0);
+    json_v3(f, "disp_sigma_m", r->disp_sigma_m, 0);
+    json_v3(f, "vel_sigma_mps", r->vel_sigma_mps, 0);
+    json_v3(f, "ds_floor_m", r->ds_floor_m, 0);
+    json_v3(f, "acc_bias_err_mps2", r->acc_bias_err_mps2[1], 0);
+    json_v3(f, "gyro_bias_err_degph", r->gyro_bias_err_degph[1], 0);
+    json_v3(f, "acc_bias_sigma_mps2", r->acc_bias_sigma_mps2[1], 0);
+    json_v3(f, "gyro_bias_sigma_degph", r->gyro_bias_sigma_degph[1], 0);
+    json_v3(f, "imu1_acc_bias_err_mps2", r->acc_bias_err_mps2[0], 0);
+    json_v3(f, "imu1_gyro_bias_err_degph", r->gyro_bias_err_degph[0], 0);
+    fprintf(f, "  \"nees_mean\": %.9g,\n", r->nees_mean);
+    fprintf(f, "  \"nees_dof\": 6,\n");
+    fprintf(f, "  \"growth\": [\n");
+    for (unsigned g = 0; g < r->n_growth; ++g) {
+        fprintf(f,
+                "    {\"t_s\": %.9g, \"disp_rms_m\": [%.9g, %.9g, %.9g], "
+                "\"dyn_disp_rms_m\": [%.9g, %.9g, %.9g], \"vel_rms_mps\": [%.9g, %.9g, %.9g]}%s\n",
+                r->growth_t_s[g], r->growth_disp_m[g][0], r->growth_disp_m[g][1],
+                r->growth_disp_m[g][2], r->growth_dyn_m[g][0], r->growth_dyn_m[g][1],
+                r->growth_dyn_m[g][2], r->growth_vel_mps[g][0], r->growth_vel_mps[g][1],
+                r->growth_vel_mps[g][2], g + 1 < r->n_growth ? "," : "");
+    }
+    fprintf(f, "  ],\n");
+    fprintf(f, "  \"step_errors\": %u\n", r->step_errors);
+    return fprintf(f, "}\n") > 0 && !ferror(f);
 }

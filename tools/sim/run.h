@@ -41,7 +41,8 @@ typedef struct {
     double stat_window_s;        /**< default 50 */
     FILE *errors_csv;            /**< run 0 errors at every filter update, or NULL */
     FILE *estimates_csv;         /**< run 0 bias estimates at 10 Hz, or NULL */
-    int progress;                /**< 1: progress line on stderr */
+    int progress;                /**< 0 none; 1 "\\r" line on stderr each simulated
+                                      second (a terminal); 2 a line every 30 s (a log) */
 } sim_run_config_t;
 
 typedef struct {
@@ -75,6 +76,14 @@ void sim_run_config_default(sim_run_config_t *rc);
  *         scenario or vpms_init call.
  */
 vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res);
+
+/**
+ * Write summary.json: fixed key order and "%.9g" numbers, no timing, so the
+ * same configuration gives byte-identical output. Bias keys without prefix are
+ * IMU2's (the wing-tip unit of the paper's Figs. 4-5); imu1_* are IMU1's.
+ * @return 1 on success, 0 on a NULL argument or a write error.
+ */
+int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_t *res);
 
 #ifdef __cplusplus
 }

@@ -83,14 +83,14 @@
     {                                                                        \
         .gyro_bias_sigma_rad_s = 0.3 * DEG_PER_H,                            \
         .gyro_arw_rad_s_rthz = 0.3 * DEG_PER_H / 31.62277660168379332,       \
-        .gyro_markov_sigma_rad_s = 0.3 * DEG_PER_H,                          \
-        .gyro_markov_tau_s = 100.0,                                          \
+        .gyro_markov_sigma_rad_s = 0.03 * DEG_PER_H,                         \
+        .gyro_markov_tau_s = 300.0,                                          \
         .gyro_scale_sigma = 1e-4,                                            \
         .gyro_mis_sigma_rad = 1e-4,                                          \
         .acc_bias_sigma_mps2 = 1e-3,                                         \
         .acc_vrw_mps2_rthz = 1e-3 / 31.62277660168379332,                    \
-        .acc_markov_sigma_mps2 = 1e-3,                                       \
-        .acc_markov_tau_s = 100.0,                                           \
+        .acc_markov_sigma_mps2 = 1e-4,                                       \
+        .acc_markov_tau_s = 300.0,                                           \
         .acc_scale_sigma = 1e-4,                                             \
         .acc_mis_sigma_rad = 1e-4,                                           \
         .max_rate_rad_s = 2000.0 * DEG,                                      \
@@ -124,7 +124,7 @@
 #define COMMON_NS                                                            \
     {                                                                        \
         .position_sigma_m = 0.01, .lever_sigma_m = 0.01, .virtual_sigma_m = 0.01, \
-        .max_age_s = 0.5,                                                    \
+        .max_age_s = 0.5, .attitude_sigma_rad = 5e-4,                        \
     }
 
 #define VIB_IMU2                                                             \

@@ -34,7 +34,7 @@
 #include "vpms/hpf.h"
 #include "vpms/vpms.h"
 #include "sim/traj.h"
-#include "rng.h"
+#include "sim/rng.h"
 
 #ifdef __cplusplus
 extern "C" {
