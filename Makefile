@@ -43,7 +43,7 @@ TSUPLIB  := $(BUILD)/libvpmstest.a
 LDLIBS_HOST := -lm
 LDLIBS_TEST := -lcmocka -lm
 
-.PHONY: all lib tests check check-asan cross bench demo deps clean
+.PHONY: all lib tests check check-asan cross bench demo mc deps clean
 all: lib $(SIMLIB) $(TOOLS)
 
 lib: $(LIB)
@@ -122,6 +122,24 @@ $(XBUILD)/libvpms.a: $(XOBJS)
 
 cross: $(XBUILD)/libvpms.a $(XFOOT_OBJS)
 	@sh tools/cross-report.sh $(CROSS_COMPILE) $(XOBJS) -- $(XFOOT_OBJS)
+
+# ---- The paper scenario (issue 5) ---------------------------------------------
+# Debian's python3 (the deps step installs matplotlib for it; a PATH python3 may
+# be another interpreter without it).
+PYTHON   ?= /usr/bin/python3
+DEMO_OUT ?= out
+
+demo: deps
+	@$(MAKE) --no-print-directory $(BUILD)/vpms-sim
+	$(BUILD)/vpms-sim --scenario paper --seed 1 --duration 300 --runs 1 --correction closed --out $(DEMO_OUT)
+	$(PYTHON) tools/plot_sim.py $(DEMO_OUT)
+	@echo "demo: plots like the paper's Figs. 2-5 in $(DEMO_OUT)/fig*.png; data in $(DEMO_OUT)/errors.csv, $(DEMO_OUT)/estimates.csv, $(DEMO_OUT)/summary.json"
+
+# Monte Carlo of the issue's targets (20 runs each).
+mc: $(BUILD)/vpms-sim
+	$(BUILD)/vpms-sim --runs 20 --quiet --out $(BUILD)/mc-paper
+	$(BUILD)/vpms-sim --runs 20 --quiet --scenario tactical --out $(BUILD)/mc-tactical
+	$(BUILD)/vpms-sim --runs 20 --quiet --correction open --out $(BUILD)/mc-open
 
 # ---- Benchmarks (reports, not tests) -----------------------------------------
 bench: $(BENCHES)

@@ -16,7 +16,10 @@ static void imu_spec_default(vpms_imu_spec_t *s)
      * gives no figures: 10 % of the systematic sigma with a 300 s correlation
      * time (a Markov part as large as the bias would make the two inseparable
      * within the paper's 300 s). Scale and misalignment are not given either:
-     * 100 ppm and 0.1 mrad, typical of a calibrated MEMS unit. */
+     * 100 ppm and 0.1 mrad, typical of a calibrated MEMS unit, except the
+     * accelerometer scale, 10 ppm: parked, the vertical accelerometer reads g,
+     * so its bias and g times its scale error are observed as one sum, and the
+     * paper's 3e-4 m/s^2 vertical bias estimate needs g * scale << 3e-4. */
     const double rate_hz = (double)VPMS_DEFAULT_IMU_RATE_HZ;
     s->gyro_bias_sigma_rad_s = 0.3 * DEG_PER_H;
     s->gyro_arw_rad_s_rthz = 0.3 * DEG_PER_H / sqrt(rate_hz);
@@ -28,7 +31,7 @@ static void imu_spec_default(vpms_imu_spec_t *s)
     s->acc_vrw_mps2_rthz = 1e-3 / sqrt(rate_hz);
     s->acc_markov_sigma_mps2 = 1e-4;
     s->acc_markov_tau_s = 300.0;
-    s->acc_scale_sigma = 1e-4;
+    s->acc_scale_sigma = 1e-5;
     s->acc_mis_sigma_rad = 1e-4;
     s->max_rate_rad_s = 2000.0 * DEG;   /* +-2000 deg/s, a common MEMS range */
     s->max_specific_force_mps2 = 16.0 * 9.80665;
@@ -66,7 +69,7 @@ void vpms_config_default(vpms_config_t *cfg)
     cfg->ds.mis_sigma_rad = 1e-4;
     cfg->ds.max_range_m = 50.0;
     cfg->ns.position_sigma_m = 0.01;
-    cfg->ns.lever_sigma_m = 0.01;
+    cfg->ns.lever_sigma_m = 0.002;   /* a surveyed 1.1 m lever arm */
     cfg->ns.virtual_sigma_m = 0.01;
     cfg->ns.max_age_s = 0.5;
     cfg->ns.attitude_sigma_rad = 5e-4;

@@ -398,10 +398,11 @@ static void test_closed_loop_converges_and_is_consistent(void **state)
     assert_true(frac[2] > 0.5 && frac[2] < 0.85);
     /* The vertical (Y) accelerometer error of IMU2 is estimated: bias, Markov
      * and scale x g together to better than a fifth of the 1e-3 bias prior,
-     * and the bias sigma shrinks... */
+     * the bias alone (10 ppm scale, see the paper preset) to 3e-4 within 60 s... */
     const double prior_acc = 1e-3;
     assert_true(fabs(r.acc_total_err[1]) < 2e-4);
-    assert_true(r.acc_bias_sigma[1] < 0.8 * prior_acc);
+    assert_true(fabs(r.acc_bias_err[1]) < 3e-4);
+    assert_true(r.acc_bias_sigma[1] < 0.3 * prior_acc);
     /* ...while the horizontal accelerometers (tilt-like) and the vertical gyro
      * (heading-like) are not observed, parked: their sigmas stay at the prior. */
     assert_true(r.acc_bias_sigma[0] > 0.95 * prior_acc);

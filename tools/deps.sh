@@ -3,6 +3,8 @@
 # One list, so every target agrees on what "installed" means.
 set -eu
 PKGS="libcmocka-dev gcc-arm-none-eabi libnewlib-arm-none-eabi valgrind"
+# plotting for make demo (tools/plot_sim.py runs on Debian's /usr/bin/python3)
+PKGS="$PKGS python3-matplotlib python3-numpy"
 
 missing=""
 for p in $PKGS; do

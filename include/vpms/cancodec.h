@@ -23,10 +23,10 @@
  *   byte 12-  n_f64 doubles, then n_u32 uint32; zero padding up to the FD length
  *
  * Classic CAN (8 bytes, id = PDU id + VPMS_CAN_CLASSIC_ID_OFFSET): the body
- * [status, t_us, values..., CRC-16 of the body and data id] is cut into
+ * [status, t_us, values..., CRC-16 of the body then the PDU's FD id] is cut into
  * 6-byte chunks, one per frame:
  *   byte 0    CRC-8/SAE-J1850 (poly 0x1D, init 0xFF, xorout 0xFF) over bytes
- *             1..7 then the data id (low, high): E2E P1/P2 style
+ *             1..7 then the data id = this frame's CAN id (low, high): E2E P1/P2 style
  *   byte 1    counter (high nibble, 0..15, +1 per frame of this id) | part (low nibble)
  *   byte 2-7  chunk `part` of the body (the last chunk zero padded)
  * A receiver accepts a PDU only when parts 0..n-1 arrived with consecutive

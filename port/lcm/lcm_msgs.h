@@ -1,7 +1,7 @@
 /**
  * @file lcm_msgs.h
  * @brief Conversions between the library's structs (vpms.h) and the LCM
- *        message types of package vpms (port/lcm/types/*.lcm, generated
+ *        message types of package vpms (the .lcm files in port/lcm/types, generated
  *        into $(BUILD)/lcm by lcm-gen). Host side; pure copies, no I/O.
  *
  * Every conversion copies the doubles unchanged, so a round trip through

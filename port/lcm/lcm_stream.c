@@ -7,6 +7,10 @@
 #include <string.h>
 #include <time.h>
 
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
+
 void vlcm_stream_config_default(vlcm_stream_config_t *c)
 {
     if (c == NULL) {
@@ -174,20 +178,34 @@ vpms_status_t vlcm_stream_run(lcm_t *lcm, const vlcm_stream_config_t *c, vlcm_st
     if (st != VPMS_OK) {
         return st;
     }
+#ifdef PR_SET_TIMERSLACK
+    /* sleeps of ~100 us at 10x: the default 50 us timer slack would halve the pace */
+    (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+#endif
     const int64_t start = mono_ns();
+    /* After a stall (the sender was descheduled) catch up at twice the pace,
+     * not in one burst: a burst overflows the receiver's socket buffer. */
+    const int64_t min_gap_ns =
+        c->speed > 0.0 ? (int64_t)llround((double)s.tick_us * 1e3 / c->speed / 2.0) : 0;
+    int64_t last_ns = start - min_gap_ns;
     for (;;) {
         const int64_t t_k_us = s.k * s.tick_us;
         if (s.k > s.n_ticks) {
             break;
         }
         if (c->speed > 0.0) {
-            const int64_t at = start + (int64_t)llround((double)t_k_us * 1e3 / c->speed);
+            int64_t at = start + (int64_t)llround((double)t_k_us * 1e3 / c->speed);
             const int64_t now = mono_ns();
-            if (now < at) {
-                sleep_until_ns(at);
-            } else if ((now - at) / 1000 > s.res.max_lag_us) {
+            if ((now - at) / 1000 > s.res.max_lag_us) {
                 s.res.max_lag_us = (now - at) / 1000;
             }
+            if (at < last_ns + min_gap_ns) {
+                at = last_ns + min_gap_ns;
+            }
+            if (now < at) {
+                sleep_until_ns(at);
+            }
+            last_ns = mono_ns();
         }
         st = vlcm_stream_tick(&s, lcm);
         if (st != VPMS_OK) {

@@ -59,7 +59,7 @@ int main(void)
     printf("\nCM_ \"vpms vibration measurement: sensor samples (IMU, DS, NS) and outputs. "
            "All fields little-endian. CAN FD frames: crc16 = CRC-16/CCITT-FALSE over bytes "
            "2..len-1 then the data id (= CAN id, low byte first); counter +1 per frame. Classic "
-           "frames (id + 0x400): crc8 = CRC-8/SAE-J1850 over bytes 1..7 then the data id; the "
+           "frames (id + 0x400): crc8 = CRC-8/SAE-J1850 over bytes 1..7 then the frame id; the "
            "body (status, t_us, values, CRC-16) is split in 6-byte chunks by part. "
            "See port/socketcan/PROTOCOL.md.\";\n");
     for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {

@@ -24,12 +24,14 @@
  * gyro white noise               0.3 deg/h per sample at 1000 Hz
  *                                = density 0.3/sqrt(1000) deg/h/sqrt(Hz)
  *                                = 4.6e-8 rad/s/sqrt(Hz)   (INTERPRETED)
- * gyro Markov                    0.3 deg/h sigma, tau 100 s   (INTERPRETED)
+ * gyro Markov                    0.03 deg/h sigma, tau 300 s  (not in paper)
  * acc systematic                 0.001 m/s^2, 1 sigma per axis, per run
  * acc white noise                0.001 m/s^2 per sample at 1000 Hz
  *                                = density 3.16e-5 m/s^2/sqrt(Hz) (INTERPRETED)
- * acc Markov                     0.001 m/s^2 sigma, tau 100 s  (INTERPRETED)
- * gyro/acc scale factor          1e-4 (100 ppm), 1 sigma      (not in paper)
+ * acc Markov                     1e-4 m/s^2 sigma, tau 300 s   (not in paper)
+ * gyro scale factor              1e-4 (100 ppm), 1 sigma      (not in paper)
+ * acc scale factor               1e-5 (10 ppm), 1 sigma       (not in paper; see
+ *                                below why it must be this small)
  * gyro/acc misalignment          1e-4 rad, 1 sigma            (not in paper)
  * DS systematic                  0.02 m, 1 sigma per NS axis, per run
  * DS white noise                 0.02 m per sample at 100 Hz
@@ -39,7 +41,8 @@
  * NS velocity systematic         0.1 m/s, 1 sigma per ECS axis, per run
  * NS position white              0.01 m per sample at 10 Hz   (not in paper)
  * NS attitude error              0 (the paper's NS is "high-precision")
- * IS (stored R_K1) systematic    0.01 m, 1 sigma per axis     (not in paper)
+ * IS (stored R_K1) systematic    0.002 m, 1 sigma per axis    (not in paper: a
+ *                                surveyed 1.1 m lever arm)
  * initial alignment              1e-2 rad, 0.05 m/s, 10 m, 1 sigma per ECS
  *                                axis, independent for IMU1 and IMU2
  * geometry                       O->O1 (0,0,1.1) m, O->O2 (0,0,9.6) m (ACS)
@@ -48,11 +51,16 @@
  *
  * The paper's "systematic errors ... and their standard deviations of the
  * random components ... of the order of 0.3 deg/h, 0.001 m/s^2" is read as:
- * the bias sigma, and the sigma of each random component (white per sample at
- * the IMU rate, and the Markov stationary sigma) all equal to that figure.
+ * the bias sigma and the per-sample sigma of the white noise at the IMU rate.
  * This is the library's vpms_config_default reading too. The paper gives no
- * correlation times, scale factors or misalignments; the values above are
- * ours.
+ * Markov figures, correlation times, scale factors or misalignments; the
+ * values above are ours, chosen so that the paper's own results are
+ * reachable at all: a Markov part as large as the bias (tau 100 s) cannot be
+ * told from it within 300 s, and parked, the vertical accelerometer reads g,
+ * so its bias and g times its scale error are observed as one sum: the
+ * paper's 3e-4 m/s^2 vertical bias estimate needs g * sigma_scale << 3e-4,
+ * i.e. a scale error of ~10 ppm (100 ppm leaves ~5e-4; the tactical preset
+ * shows that case).
  *
  * Wing-tip vibration (IMU2), base ACS axes, amplitude (not RMS):
  *   mode 1  1.6 Hz  first bending   lin (4, 45, 1) mm, rot (-0.45, 0, 0) deg
@@ -91,7 +99,7 @@
         .acc_vrw_mps2_rthz = 1e-3 / 31.62277660168379332,                    \
         .acc_markov_sigma_mps2 = 1e-4,                                       \
         .acc_markov_tau_s = 300.0,                                           \
-        .acc_scale_sigma = 1e-4,                                             \
+        .acc_scale_sigma = 1e-5,                                             \
         .acc_mis_sigma_rad = 1e-4,                                           \
         .max_rate_rad_s = 2000.0 * DEG,                                      \
         .max_specific_force_mps2 = 16.0 * G0,                                \
@@ -123,7 +131,7 @@
     }
 #define COMMON_NS                                                            \
     {                                                                        \
-        .position_sigma_m = 0.01, .lever_sigma_m = 0.01, .virtual_sigma_m = 0.01, \
+        .position_sigma_m = 0.01, .lever_sigma_m = 0.002, .virtual_sigma_m = 0.01, \
         .max_age_s = 0.5, .attitude_sigma_rad = 5e-4,                        \
     }
 

@@ -426,10 +426,11 @@ static void test_e2e_classic_faults(void **state)
     for (size_t miss = 0; miss < n; ++miss) {
         n = classic_imu(&tx, &r, 1000 + (int64_t)miss, &s, fr);
         assert_int_not_equal(feed(&rx, fr, n, miss, &got), VPMS_OK);
-        assert_int_equal(e->reassembly, miss + 1u);
-        assert_int_equal(e->lost, miss + 1u);
         n = classic_imu(&tx, &r, 2000 + (int64_t)miss, &s, fr);
         assert_int_equal(feed(&rx, fr, n, 99, &got), VPMS_OK);
+        /* (a missing last part is seen when the next part 0 arrives) */
+        assert_int_equal(e->reassembly, miss + 1u);
+        assert_int_equal(e->lost, miss + 1u);
         assert_true(same_bits(&got.u.imu, &s, sizeof s));
     }
     uint32_t reasm = e->reassembly;
@@ -465,8 +466,7 @@ static void test_e2e_classic_faults(void **state)
     n = classic_imu(&tx, &r, 8000, &s, fr);
     fr[6].data[3] ^= 0x04u;
     uint8_t c = vpms_can_crc8(0xFFu, fr[6].data + 1, 7);
-    const uint8_t did[2] = { (uint8_t)(fr[6].id - VPMS_CAN_CLASSIC_ID_OFFSET),
-                             (uint8_t)((fr[6].id - VPMS_CAN_CLASSIC_ID_OFFSET) >> 8) };
+    const uint8_t did[2] = { (uint8_t)fr[6].id, (uint8_t)(fr[6].id >> 8) };
     fr[6].data[0] = (uint8_t)(vpms_can_crc8(c, did, 2) ^ 0xFFu);
     assert_int_equal(feed(&rx, fr, n, 99, &got), VPMS_E_FORMAT);
     assert_int_equal(e->reassembly, reasm + 1u);
@@ -790,8 +790,8 @@ static void test_dbc_agrees(void **state)
                 }
                 assert_non_null(s = dbc_sig(mc, "crc8"));
                 uint8_t c8 = vpms_can_crc8(0xFFu, fr[j].data + 1, 7);
-                c8 = (uint8_t)(vpms_can_crc8(c8, (const uint8_t[]){ (uint8_t)in->id,
-                                                                    (uint8_t)(in->id >> 8) }, 2) ^
+                c8 = (uint8_t)(vpms_can_crc8(c8, (const uint8_t[]){ (uint8_t)mc->id,
+                                                                    (uint8_t)(mc->id >> 8) }, 2) ^
                                0xFFu);
                 assert_true(dbc_phys(s, fr[j].data) == (double)c8);
             }

@@ -1,0 +1,392 @@
+/*
+ * vpms-bench: the library live from LCM (or from a recorded log), exactly as
+ * in firmware: samples in through port/lcm, one vpms_run_tick per tick,
+ * outputs and health published back on LCM.
+ *
+ *   vpms-bench [--lcm-url URL | --replay LOG] [--prefix P]
+ *              [--scenario paper|tactical] [--seed S] [--correction closed|open]
+ *              [--hp-corner HZ] [--duration T] [--timeout-ms MS] [--idle-s S]
+ *              [--start-timeout-s S] [--output-every N] [--health-every N]
+ *              [--check] [--dump FILE] [--stats FILE] [--quiet]
+ *
+ * Configuration and initial alignment are the simulator's for (scenario,
+ * seed): the same figures vpms-sim uses. Ticks run in lockstep with the data
+ * (lcm_port.h): tick k runs once the samples due for it have arrived, or
+ * after --timeout-ms (default 100) without them (counted). --duration T runs
+ * ticks 0..T*rate and stops; without it the runner stops after --idle-s
+ * (default 2) without any message. --replay LOG reads LOG through LCM's file
+ * provider at speed=0: deterministic, bit for bit.
+ * --check runs the offline simulator (same scenario and seed) in the same
+ * process and compares every tick's output field by field, bit for bit.
+ * --dump FILE writes every tick's output and health as LCM-encoded messages
+ * (without transport counters): equal files = equal outputs.
+ * --stats FILE writes "key value" lines (counters, latency) for scripts.
+ * Exit status: 0; 1 on a --check mismatch or an error; 2 on bad usage.
+ */
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <lcm/lcm.h>
+
+#include "lcm/lcm_port.h"
+#include "lcm/lcm_ref.h"
+
+#define LAT_BINS 200000 /* 1 us bins up to 200 ms */
+
+static volatile sig_atomic_t g_stop = 0;
+static vlcm_port_t g_port;
+static vpms_t g_sys;
+static sim_scenario_t g_sc;
+static vlcm_ref_t g_ref;
+static uint32_t g_lat_hist[LAT_BINS + 1];
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: vpms-bench [--lcm-url URL | --replay LOG] [--prefix P]\n"
+            "                  [--scenario paper|tactical] [--seed S] [--correction closed|open]\n"
+            "                  [--hp-corner HZ] [--duration T] [--timeout-ms MS] [--idle-s S]\n"
+            "                  [--start-timeout-s S] [--output-every N] [--health-every N]\n"
+            "                  [--check] [--dump FILE] [--stats FILE] [--quiet]\n");
+}
+
+static int parse_u64(const char *s, unsigned long long *v)
+{
+    char *end;
+    errno = 0;
+    *v = strtoull(s, &end, 10);
+    return errno == 0 && end != s && *end == '\0' && s[0] != '-';
+}
+
+static int parse_double(const char *s, double *v)
+{
+    char *end;
+    errno = 0;
+    *v = strtod(s, &end);
+    return errno == 0 && end != s && *end == '\0' && isfinite(*v);
+}
+
+static double lat_quantile_ms(uint64_t n, double q)
+{
+    if (n == 0u) {
+        return NAN;
+    }
+    const uint64_t rank = (uint64_t)ceil(q * (double)n);
+    uint64_t c = 0;
+    for (int i = 0; i <= LAT_BINS; ++i) {
+        c += g_lat_hist[i];
+        if (c >= rank && c > 0u) {
+            return (double)i * 1e-3;
+        }
+    }
+    return (double)LAT_BINS * 1e-3;
+}
+
+static int dump_tick(FILE *f, const vpms_output_t *out, vpms_status_t st)
+{
+    static vpms_output_msg_t om;
+    static vpms_health_msg_t hm;
+    static uint8_t buf[8192];
+    vlcm_output_to_msg(out, (int64_t)out->tick, &om);
+    vlcm_health_to_msg(out, NULL, (int32_t)st, (int64_t)out->tick, &hm);
+    int n = vpms_output_msg_t_encode(buf, 0, (int)sizeof buf, &om);
+    if (n < 0 || fwrite(buf, 1, (size_t)n, f) != (size_t)n) {
+        return 0;
+    }
+    n = vpms_health_msg_t_encode(buf, 0, (int)sizeof buf, &hm);
+    return n >= 0 && fwrite(buf, 1, (size_t)n, f) == (size_t)n;
+}
+
+int main(int argc, char **argv)
+{
+    const char *url = NULL, *replay = NULL, *prefix = "VPMS_", *dump_path = NULL, *stats_path = NULL;
+    const sim_preset_t *preset = &sim_preset_paper;
+    uint64_t seed = 1u;
+    vpms_correction_t correction = VPMS_CLOSED_LOOP;
+    double hp_corner = 0.1, duration = 0.0, idle_s = 2.0, start_timeout_s = 30.0;
+    long timeout_ms = 100;
+    unsigned long long output_every = 1u, health_every = 0u;
+    int check = 0, quiet = 0;
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
+        unsigned long long u;
+        double d;
+        if (strcmp(a, "--check") == 0) {
+            check = 1;
+            continue;
+        }
+        if (strcmp(a, "--quiet") == 0) {
+            quiet = 1;
+            continue;
+        }
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        }
+        if (v == NULL) {
+            fprintf(stderr, "vpms-bench: %s needs a value\n", a);
+            usage(stderr);
+            return 2;
+        }
+        ++i;
+        if (strcmp(a, "--lcm-url") == 0) {
+            url = v;
+        } else if (strcmp(a, "--replay") == 0) {
+            replay = v;
+        } else if (strcmp(a, "--prefix") == 0) {
+            prefix = v;
+        } else if (strcmp(a, "--scenario") == 0 && sim_preset_find(v) != NULL) {
+            preset = sim_preset_find(v);
+        } else if (strcmp(a, "--seed") == 0 && parse_u64(v, &u)) {
+            seed = (uint64_t)u;
+        } else if (strcmp(a, "--correction") == 0 && strcmp(v, "closed") == 0) {
+            correction = VPMS_CLOSED_LOOP;
+        } else if (strcmp(a, "--correction") == 0 && strcmp(v, "open") == 0) {
+            correction = VPMS_OPEN_LOOP;
+        } else if (strcmp(a, "--hp-corner") == 0 && parse_double(v, &d) && d > 0.0) {
+            hp_corner = d;
+        } else if (strcmp(a, "--duration") == 0 && parse_double(v, &d) && d > 0.0 && d <= 1e6) {
+            duration = d;
+        } else if (strcmp(a, "--timeout-ms") == 0 && parse_u64(v, &u) && u <= 600000u) {
+            timeout_ms = (long)u;
+        } else if (strcmp(a, "--idle-s") == 0 && parse_double(v, &d) && d > 0.0) {
+            idle_s = d;
+        } else if (strcmp(a, "--start-timeout-s") == 0 && parse_double(v, &d) && d > 0.0) {
+            start_timeout_s = d;
+        } else if (strcmp(a, "--output-every") == 0 && parse_u64(v, &u) && u >= 1u && u <= 1000000u) {
+            output_every = u;
+        } else if (strcmp(a, "--health-every") == 0 && parse_u64(v, &u) && u <= 1000000u) {
+            health_every = u;
+        } else if (strcmp(a, "--dump") == 0) {
+            dump_path = v;
+        } else if (strcmp(a, "--stats") == 0) {
+            stats_path = v;
+        } else {
+            fprintf(stderr, "vpms-bench: bad option or value: %s %s\n", a, v);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (url != NULL && replay != NULL) {
+        fprintf(stderr, "vpms-bench: --lcm-url and --replay exclude each other\n");
+        return 2;
+    }
+    if (check && duration <= 0.0) {
+        fprintf(stderr, "vpms-bench: --check needs --duration\n");
+        return 2;
+    }
+    char replay_url[4200];
+    if (replay != NULL) {
+        snprintf(replay_url, sizeof replay_url, "file://%s?speed=0", replay);
+        url = replay_url;
+    }
+
+    vpms_config_t cfg;
+    vpms_status_t st = vlcm_scenario_setup(&g_sc, preset, seed, hp_corner, correction, &cfg, &g_sys);
+    if (st != VPMS_OK) {
+        fprintf(stderr, "vpms-bench: set-up failed: %s\n", vpms_status_str(st));
+        return 1;
+    }
+    if (check) {
+        st = vlcm_ref_init(&g_ref, preset, seed, duration, hp_corner, correction);
+        if (st != VPMS_OK) {
+            fprintf(stderr, "vpms-bench: offline reference failed: %s\n", vpms_status_str(st));
+            return 1;
+        }
+    }
+    /* UDP multicast: a 1 kHz stream needs a larger socket buffer than the
+     * kernel default (bursts are lost otherwise); ask for 4 MiB unless set. */
+    char udp_url[4300];
+    if (url == NULL) {
+        url = getenv("LCM_DEFAULT_URL");
+        if (url == NULL || url[0] == '\0') {
+            url = "udpm://239.255.76.67:7667?ttl=0";
+        }
+    }
+    if (strncmp(url, "udpm://", 7) == 0 && strstr(url, "recv_buf_size=") == NULL) {
+        snprintf(udp_url, sizeof udp_url, "%s%crecv_buf_size=4194304", url,
+                 strchr(url, '?') != NULL ? '&' : '?');
+        url = udp_url;
+    }
+    lcm_t *lcm = lcm_create(url);
+    if (lcm == NULL) {
+        fprintf(stderr, "vpms-bench: cannot open LCM %s\n", url != NULL ? url : "(default)");
+        return 1;
+    }
+    vlcm_channels_t ch;
+    vlcm_channels_default(&ch, prefix);
+    if (replay != NULL) {
+        /* a replay publishes nothing back into the log */
+        ch.name[4][0] = '\0';
+        ch.name[5][0] = '\0';
+    }
+    vpms_hal_t hal;
+    st = vlcm_port_init(&g_port, lcm, &ch, &cfg, &hal);
+    if (st != VPMS_OK) {
+        fprintf(stderr, "vpms-bench: port: %s\n", vpms_status_str(st));
+        lcm_destroy(lcm);
+        return 1;
+    }
+    g_port.output_every = (uint32_t)output_every;
+    if (health_every != 0u) {
+        g_port.health_every = (uint32_t)health_every;
+    }
+    FILE *dump = NULL;
+    if (dump_path != NULL && (dump = fopen(dump_path, "wb")) == NULL) {
+        fprintf(stderr, "vpms-bench: cannot write %s\n", dump_path);
+        return 1;
+    }
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+
+    const int64_t last_tick = duration > 0.0 ? vlcm_n_ticks(preset, duration) : INT64_MAX;
+    const int tmo = replay != NULL ? -1 : (int)timeout_ms;
+    /* wait for the first message (live) */
+    const int64_t t_start = vlcm_monotonic_us();
+    while (replay == NULL && g_port.messages == 0u && !g_stop) {
+        if (lcm_handle_timeout(lcm, 100) < 0 ||
+            vlcm_monotonic_us() - t_start > (int64_t)(start_timeout_s * 1e6)) {
+            break;
+        }
+    }
+    static vpms_output_t out, ref_out;
+    memset(&out, 0, sizeof out);
+    memset(&ref_out, 0, sizeof ref_out);
+    uint64_t ticks = 0, mismatches = 0, timed_out_ticks = 0, step_errors = 0, n_lat = 0;
+    int64_t first_bad_tick = -1;
+    const char *first_bad_field = NULL;
+    int end_of_log = 0;
+    const int64_t t_run0 = vlcm_monotonic_us();
+    while (!g_stop && (int64_t)ticks <= last_tick && (replay != NULL || g_port.messages > 0u)) {
+        const int64_t due = vlcm_port_due_us(&g_sys, &cfg);
+        st = vlcm_port_wait_tick(&g_port, due, tmo);
+        if (st == VPMS_E_EMPTY) {
+            end_of_log = 1;
+            break;
+        }
+        if (st == VPMS_E_TIME) {
+            if (vlcm_monotonic_us() - g_port.last_rx_mono_us > (int64_t)(idle_s * 1e6)) {
+                break; /* the stream has ended */
+            }
+            ++timed_out_ticks;
+        }
+        vlcm_port_tick_begin(&g_port);
+        const vpms_status_t step = vpms_run_tick(&g_sys, &hal, &out);
+        if (step != VPMS_OK) {
+            ++step_errors;
+        }
+        vlcm_port_publish_health(&g_port, &out, step);
+        if (replay == NULL) {
+            for (uint32_t i = 0; i < g_port.n_tick_arrivals; ++i) {
+                int64_t lat = g_port.last_publish_utime - g_port.tick_arrival_us[i];
+                lat = lat < 0 ? 0 : (lat > LAT_BINS ? LAT_BINS : lat);
+                ++g_lat_hist[lat];
+                ++n_lat;
+            }
+        }
+        if (dump != NULL && !dump_tick(dump, &out, step)) {
+            fprintf(stderr, "vpms-bench: write error on %s\n", dump_path);
+            return 1;
+        }
+        if (check) {
+            const vpms_status_t rs = vlcm_ref_step(&g_ref, &ref_out);
+            const char *diff = (rs == VPMS_E_EMPTY) ? "tick beyond the reference"
+                                                    : vlcm_output_diff(&out, &ref_out);
+            if (diff != NULL) {
+                if (mismatches == 0u) {
+                    first_bad_tick = (int64_t)ticks;
+                    first_bad_field = diff;
+                }
+                ++mismatches;
+            }
+        }
+        ++ticks;
+    }
+    const double run_s = (double)(vlcm_monotonic_us() - t_run0) * 1e-6;
+    if (dump != NULL && fclose(dump) != 0) {
+        fprintf(stderr, "vpms-bench: write error on %s\n", dump_path);
+        return 1;
+    }
+    int ok = 1;
+    const int complete = duration <= 0.0 || (int64_t)ticks == last_tick + 1;
+    if (check && (mismatches != 0u || !complete)) {
+        ok = 0;
+    }
+    const char *names[4] = {"imu1", "imu2", "ds", "ns"};
+    if (!quiet) {
+        printf("vpms-bench: %llu ticks in %.2f s wall%s%s\n", (unsigned long long)ticks, run_s,
+               end_of_log ? " (end of log)" : "", complete ? "" : " (INCOMPLETE)");
+        printf("%-5s %9s %9s %7s %7s %7s %7s %7s %7s %7s | %9s %7s %7s %7s\n", "chan", "received",
+               "delivered", "decode", "nan", "status", "gaps", "dupseq", "ovfl", "tmo", "accepted",
+               "late", "time", "missing");
+        for (int k = 0; k < VLCM_N_SENSORS; ++k) {
+            const vlcm_counters_t *c = &g_port.cnt[k];
+            const vpms_sensor_health_t *h = &out.health[k];
+            printf("%-5s %9llu %9llu %7llu %7llu %7llu %7llu %7llu %7llu %7llu | %9u %7u %7u %7u\n",
+                   names[k], (unsigned long long)c->received, (unsigned long long)c->delivered,
+                   (unsigned long long)c->decode_errors, (unsigned long long)c->nonfinite,
+                   (unsigned long long)c->status_bad, (unsigned long long)c->seq_gaps,
+                   (unsigned long long)c->seq_rejected, (unsigned long long)c->overflow,
+                   (unsigned long long)c->timeouts, h->accepted, h->rejected_late,
+                   h->rejected_time, h->missing);
+        }
+        if (n_lat > 0u) {
+            printf("latency sample arrival -> output published: median %.3f ms, p99 %.3f ms "
+                   "(%llu samples)\n",
+                   lat_quantile_ms(n_lat, 0.5), lat_quantile_ms(n_lat, 0.99),
+                   (unsigned long long)n_lat);
+        }
+        if (check) {
+            if (mismatches == 0u && complete) {
+                printf("check: all %llu ticks equal the offline run bit for bit\n",
+                       (unsigned long long)ticks);
+            } else if (mismatches == 0u) {
+                printf("check: FAILED: only %llu of %lld ticks ran\n", (unsigned long long)ticks,
+                       (long long)(last_tick + 1));
+            } else {
+                printf("check: FAILED: %llu of %llu ticks differ; first tick %lld, field %s\n",
+                       (unsigned long long)mismatches, (unsigned long long)ticks,
+                       (long long)first_bad_tick, first_bad_field);
+            }
+        }
+    }
+    if (stats_path != NULL) {
+        FILE *f = fopen(stats_path, "w");
+        if (f == NULL) {
+            fprintf(stderr, "vpms-bench: cannot write %s\n", stats_path);
+            return 1;
+        }
+        fprintf(f, "ticks %llu\ncomplete %d\nrun_s %.6f\nmismatches %llu\n", (unsigned long long)ticks,
+                complete, run_s, (unsigned long long)mismatches);
+        fprintf(f, "timed_out_ticks %llu\nstep_errors %llu\n", (unsigned long long)timed_out_ticks,
+                (unsigned long long)step_errors);
+        for (int k = 0; k < VLCM_N_SENSORS; ++k) {
+            const vlcm_counters_t *c = &g_port.cnt[k];
+            fprintf(f, "%s_received %llu\n%s_delivered %llu\n%s_gaps %llu\n%s_decode_errors %llu\n",
+                    names[k], (unsigned long long)c->received, names[k],
+                    (unsigned long long)c->delivered, names[k], (unsigned long long)c->seq_gaps,
+                    names[k], (unsigned long long)c->decode_errors);
+            fprintf(f, "%s_nonfinite %llu\n%s_timeouts %llu\n%s_overflow %llu\n%s_missing %u\n",
+                    names[k], (unsigned long long)c->nonfinite, names[k],
+                    (unsigned long long)c->timeouts, names[k], (unsigned long long)c->overflow,
+                    names[k], out.health[k].missing);
+        }
+        fprintf(f, "latency_n %llu\nlatency_p50_ms %.6f\nlatency_p99_ms %.6f\n",
+                (unsigned long long)n_lat, lat_quantile_ms(n_lat, 0.5), lat_quantile_ms(n_lat, 0.99));
+        fclose(f);
+    }
+    vlcm_port_close(&g_port);
+    lcm_destroy(lcm);
+    return ok ? 0 : 1;
+}
