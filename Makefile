@@ -87,8 +87,8 @@ deps:
 
 check: deps
 	@$(MAKE) --no-print-directory cross
-	@$(MAKE) --no-print-directory tests
-	@sh tools/run-tests.sh $(TESTS)
+	@$(MAKE) --no-print-directory tests lcm-tests
+	@BUILD=$(BUILD) sh tools/run-tests.sh $(TESTS) $(LCM_TESTS) $(LCM_SCRIPTS)
 
 # Sanitizer build in its own tree so it never mixes objects with the normal one.
 check-asan: deps
@@ -122,6 +122,7 @@ $(XBUILD)/libvpms.a: $(XOBJS)
 
 cross: $(XBUILD)/libvpms.a $(XFOOT_OBJS)
 	@sh tools/cross-report.sh $(CROSS_COMPILE) $(XOBJS) -- $(XFOOT_OBJS)
+	@$(MAKE) --no-print-directory cross-lcm
 
 # ---- The paper scenario (issue 5) ---------------------------------------------
 # Debian's python3 (the deps step installs matplotlib for it; a PATH python3 may
@@ -142,8 +143,8 @@ mc: $(BUILD)/vpms-sim
 	$(BUILD)/vpms-sim --runs 20 --quiet --correction open --out $(BUILD)/mc-open
 
 # ---- Benchmarks (reports, not tests) -----------------------------------------
-bench: $(BENCHES)
-	@sh tools/bench.sh $(BUILD) $(BENCHES)
+bench: $(BENCHES) $(LCM_BENCH)
+	@sh tools/bench.sh $(BUILD) $(BENCHES) $(LCM_BENCH)
 
 clean:
 	rm -rf $(BUILD)
@@ -154,7 +155,7 @@ clean:
 # warnings). The LCM port, streamer and tools link $(BUILD)/libvpmslcm.a and
 # pkg-config's lcm (needs libglib2.0-dev). Nothing here is under the wildcards
 # above, so builds without LCM installed are unaffected.
-#   make lcm-tools   vpms-bench, vpms-log2csv, vpms-lcm-stream
+#   make lcm-tools   vpms-bench, vpms-log2csv (vpms-sim --lcm streams)
 #   make lcm-check   LCM tests (memq round trips, port, UDP end to end, replay)
 #   make cross-lcm   no-pubsub output/health encode+decode for Cortex-M7, no heap
 #   make bench-lcm   message rate and latency -> build/bench.json keys lcm_*
@@ -170,7 +171,7 @@ LCM_PORT_SRCS := $(sort $(wildcard port/lcm/*.c))
 LCM_PORT_OBJS := $(LCM_PORT_SRCS:port/lcm/%.c=$(BUILD)/lcm/obj/%.o)
 LCM_PORT_HDRS := $(wildcard port/lcm/*.h)
 LCMLIB        := $(BUILD)/libvpmslcm.a
-LCM_PROGS     := $(BUILD)/vpms-bench $(BUILD)/vpms-log2csv $(BUILD)/vpms-lcm-stream
+LCM_PROGS     := $(BUILD)/vpms-bench $(BUILD)/vpms-log2csv $(BUILD)/vpms-sim
 LCM_TEST_SRCS := $(sort $(wildcard test/lcm/test_*.c))
 LCM_TESTS     := $(LCM_TEST_SRCS:test/lcm/%.c=$(BUILD)/lcm/test/%)
 LCM_SCRIPTS   := $(sort $(wildcard test/lcm/*.sh))
@@ -199,15 +200,18 @@ $(BUILD)/vpms-bench: tools/lcm/vpms-bench.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_POR
 	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCM_LINK)
 $(BUILD)/vpms-log2csv: tools/lcm/vpms-log2csv.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
 	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCM_LINK)
-$(BUILD)/vpms-lcm-stream: tools/lcm/vpms-lcm-stream.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
-	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCM_LINK)
 
 $(BUILD)/lcm/test/%: test/lcm/%.c $(LCMLIB) $(SIMLIB) $(TSUPLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
 	@mkdir -p $(@D)
 	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCMLIB) $(TSUPLIB) $(SIMLIB) $(LIB) $(LCM_PKG_LIBS) -lcmocka -lm
 
+# vpms-sim streams over LCM with --lcm (explicit rule: wins over vpms-%).
+$(BUILD)/vpms-sim: tools/vpms-sim.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) -DVPMS_WITH_LCM $< -o $@ $(LDFLAGS) $(LCM_LINK)
+
 lcm-tools: $(LCM_PROGS)
-lcm-tests: $(LCM_TESTS) $(LCM_PROGS)
+lcm-tests: $(LCM_TESTS) $(LCM_PROGS) $(TOOLS)
 
 # The lead adds lcm-check to `check` (after `tests`).
 lcm-check: lcm-tests
@@ -238,8 +242,15 @@ $(LCM_NP)/telemetry_m7.elf: $(LCM_NP_OBJS)
 cross-lcm: $(LCM_NP)/telemetry_m7.elf
 	@sh port/lcm/cross/check-nopubsub.sh $(CROSS_COMPILE) $<
 
-bench-lcm: $(LCM_PROGS)
-	@sh tools/lcm/bench-lcm.sh $(BUILD)
+# bench.sh protocol wrapper: the lead adds $(LCM_BENCH) to the bench rule's
+# prerequisites and to its tools/bench.sh command line.
+LCM_BENCH := $(BUILD)/bench/lcm_bench
+$(LCM_BENCH): tools/lcm/bench-lcm.sh $(LCM_PROGS)
+	@mkdir -p $(@D)
+	printf '#!/bin/sh\nexec sh "%s/tools/lcm/bench-lcm.sh" "%s" "$$@"\n' "$(CURDIR)" "$(abspath $(BUILD))" > $@
+	chmod +x $@
+bench-lcm: $(LCM_BENCH)
+	@$(LCM_BENCH) --report
 
 # Java type jar for lcm-spy (Debian's wrapper passes -Xincgc, which Java 17
 # rejects: start lcm.spy.Spy directly).
@@ -253,3 +264,65 @@ $(BUILD)/lcm/vpms_types.jar: $(LCM_TYPES)
 lcm-spy: lcm-jar
 	CLASSPATH=$(BUILD)/lcm/vpms_types.jar java -Djava.net.preferIPv4Stack=true -Xmx128m \
 	  -cp $(LCM_JAVA_CP):$(BUILD)/lcm/vpms_types.jar lcm.spy.Spy $(if $(LCM_URL),--lcm-url=$(LCM_URL))
+
+# ---- SocketCAN (issue 7) ----
+# The codec is src/cancodec.c (in libvpms, cross-compiled with the core).
+# port/socketcan/*.c (Linux port: runner + raw sockets) and tools/can/can_*.c
+# (scenario producer and consumer logic) -> libvpmscan.a (host only).
+# Programs: vpms-can-sim (frames on a bus), vpms-can-run (lockstep consumer /
+# offline digest), vpms-can-dbc (prints port/socketcan/vpms.dbc); static copies
+# in $(BUILD)/can-vm/ for the QEMU real-kernel test (test/can/qemu-test.sh).
+CAN_SRCS  := $(sort $(wildcard port/socketcan/*.c) $(wildcard tools/can/can_*.c))
+CAN_OBJS  := $(CAN_SRCS:%.c=$(BUILD)/obj/%.o)
+CAN_HDRS  := $(wildcard port/socketcan/*.h tools/can/*.h)
+CANLIB    := $(BUILD)/libvpmscan.a
+CAN_TOOLS := $(BUILD)/vpms-can-sim $(BUILD)/vpms-can-run $(BUILD)/vpms-can-dbc
+CAN_VM    := $(BUILD)/can-vm/vpms-can-sim $(BUILD)/can-vm/vpms-can-run
+CAN_TESTS := $(BUILD)/test/test_cancodec $(BUILD)/test/test_can_runner
+CAN_LINK   = $(CANLIB) $(SIMLIB) $(LIB) $(LDLIBS_HOST)
+
+.PHONY: check-can can-vm
+all: $(CAN_TOOLS)
+tests: $(CAN_TOOLS)
+
+$(CAN_OBJS): $(CAN_HDRS)
+
+$(CANLIB): $(CAN_OBJS)
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(BUILD)/vpms-can-sim: tools/can/vpms-can-sim.c $(CANLIB) $(LIB) $(SIMLIB) $(HDRS) $(CAN_HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) $< -o $@ $(CAN_LINK)
+
+$(BUILD)/vpms-can-run: tools/can/vpms-can-run.c $(CANLIB) $(LIB) $(SIMLIB) $(HDRS) $(CAN_HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) $< -o $@ $(CAN_LINK)
+
+$(BUILD)/vpms-can-dbc: tools/can/vpms-can-dbc.c $(LIB) $(HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) $< -o $@ $(LIB)
+
+# Explicit rules win over the test/bench pattern rules: these link libvpmscan.
+$(BUILD)/test/test_can_runner: test/test_can_runner.c $(CANLIB) $(LIB) $(SIMLIB) $(TSUPLIB) $(HDRS) $(CAN_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) $< -o $@ $(TSUPLIB) $(CANLIB) $(SIMLIB) $(LIB) $(LDLIBS_TEST)
+
+$(BUILD)/bench/bench_can: tools/bench/bench_can.c $(CANLIB) $(LIB) $(SIMLIB) $(TSUPLIB) $(HDRS) $(CAN_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) $< -o $@ $(TSUPLIB) $(CANLIB) $(SIMLIB) $(LIB) $(LDLIBS_HOST)
+
+# Static binaries for the VM (no libc in the initramfs beyond can-utils' own).
+$(BUILD)/can-vm/vpms-can-%: tools/can/vpms-can-%.c $(CAN_SRCS) $(CORE_SRCS) $(SIM_SRCS) $(HDRS) $(CAN_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) -O2 $(HOST_CPPFLAGS) -static $< $(CAN_SRCS) $(CORE_SRCS) $(SIM_SRCS) -o $@ -lm
+
+can-vm: $(CAN_VM)
+
+# The DBC file is generated from the codec's table; the committed copy must match.
+can-dbc-check: $(BUILD)/vpms-can-dbc
+	@$(BUILD)/vpms-can-dbc | cmp -s - port/socketcan/vpms.dbc || \
+	  { echo "port/socketcan/vpms.dbc is stale: $(BUILD)/vpms-can-dbc > port/socketcan/vpms.dbc"; exit 1; }
+
+# Host codec + runner tests, then the real-kernel test in QEMU (skips loudly
+# when QEMU or the kernel package cannot be had).
+check-can: $(CAN_TESTS) can-dbc-check can-vm
+	@sh tools/run-tests.sh $(CAN_TESTS)
+	@sh test/can/qemu-test.sh $(BUILD)

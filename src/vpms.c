@@ -83,6 +83,7 @@ struct vpms_sys {
     double ud_snapshot[VPMS_UD_PACKED_LEN(N_MAX)]; /* restore point for a gated measurement */
     vpms_hp2_t hp;
     vpms_ns_sample_t ns;                 /* latest accepted NS sample */
+    double ns_rate_ecef[3];              /* NS attitude rate from its last two samples, rad/s */
     double a_m1_at_ns[3][3];             /* IMU1 attitude when it arrived */
     int have_ns;
     int ns_fresh;                        /* an NS sample arrived since the last epoch */
@@ -410,7 +411,16 @@ static void ns_for_tick(struct vpms_sys *s, int64_t t_us)
         if (front_time(s, VPMS_SENSOR_NS) >= limit) {
             break;
         }
-        s->ns = s->ns_q[r->head];
+        const vpms_ns_sample_t *nx = &s->ns_q[r->head];
+        if (s->have_ns) {
+            /* Mean rotation rate of the NS axes over the last NS interval (ECS):
+             * exp(K_w dt) = A_new A_old^T. */
+            double d[3][3];
+            vpms_m3_mult(CM3(nx->a_ns_to_ecef), CM3(s->ns.a_ns_to_ecef), d);
+            vpms_m3_log(CM3(d), s->ns_rate_ecef);
+            vpms_v3_scale(s->ns_rate_ecef, 1e6 / (double)(nx->t_us - s->ns.t_us), s->ns_rate_ecef);
+        }
+        s->ns = *nx;
         ring_pop(r);
         s->have_ns = 1;
         s->ns_fresh = 1;
@@ -534,9 +544,8 @@ static vpms_status_t feedback(struct vpms_sys *s, int which, double dx[N_MAX])
         st = vpms_em_apply_correction(&f->est, dx);
     }
     if (st == VPMS_OK && which == VPMS_IMU1) {
-        /* The NS attitude is carried forward with IMU1's rotation since the NS
-         * sample (ns_at); a correction is not a rotation, so the stored IMU1
-         * attitude takes it too. */
+        /* IMU1's attitude at the NS sample is compared with the NS attitude at
+         * the next epoch (attitude_update): it takes the correction too. */
         double rot[3][3], a[3][3];
         vpms_m3_exp(&dx[VPMS_EM_THETA], rot);
         vpms_m3_mul(CM3(rot), CM3(s->a_m1_at_ns), a);
@@ -545,19 +554,19 @@ static vpms_status_t feedback(struct vpms_sys *s, int which, double dx[N_MAX])
     return st;
 }
 
-/* NS position and attitude extrapolated to time t: position with the NS
- * velocity (issue 4), attitude with IMU1's rotation since the NS sample. */
+/* NS position and attitude extrapolated to time t, from NS data only: position
+ * with the NS velocity (issue 4), attitude with the NS's own mean rate over its
+ * last interval. (IMU1's rotation would carry the fuselage flex between the NS
+ * and IMU1 into the NS axes, in which the DS measures: a 3-12 Hz modulation
+ * that the filter would read as information on the DS bias.) */
 static void ns_at(const struct vpms_sys *s, int64_t t_us, double r_n[3], double a_ns[3][3])
 {
     double dt = (double)(t_us - s->ns.t_us) * 1e-6;
+    double phi[3], rot[3][3];
     vpms_v3_axpy(s->ns.r_ecef_m, dt, s->ns.u_ecef_mps, r_n);
-    if (s->cfg.use_imu1) {
-        double rel[3][3];
-        vpms_m3_mult(CM3(s->mech[VPMS_IMU1].a_body_to_ecef), CM3(s->a_m1_at_ns), rel); /* A1(t) A1(tns)^T */
-        vpms_m3_mul(CM3(rel), CM3(s->ns.a_ns_to_ecef), a_ns);
-    } else {
-        vpms_m3_copy(CM3(s->ns.a_ns_to_ecef), a_ns);
-    }
+    vpms_v3_scale(s->ns_rate_ecef, dt, phi);
+    vpms_m3_exp(phi, rot);
+    vpms_m3_mul(CM3(rot), CM3(s->ns.a_ns_to_ecef), a_ns);
 }
 
 /*
@@ -602,10 +611,12 @@ static vpms_status_t attitude_update(struct vpms_sys *s, filt_t *f)
     return VPMS_OK;
 }
 
-static void filter_epoch(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
+/* One Kalman epoch: time update (none at tick 0: the filters start there),
+ * then the measurements of this epoch and the correction. */
+static void filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, vpms_status_t *worst)
 {
     const int closed = (s->cfg.correction == VPMS_CLOSED_LOOP);
-    for (int i = 0; i < VPMS_N_IMU; ++i) {
+    for (int i = 0; i < VPMS_N_IMU && time_update_due; ++i) {
         if (i == VPMS_IMU1 && !s->cfg.use_imu1) {
             continue;
         }
@@ -992,8 +1003,8 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out)
     ns_for_tick(s, t_us);
 
     int updated = 0;
-    if (k > 0u && k % s->cfg.filter_divisor == 0u) {
-        filter_epoch(s, t_us, &worst);
+    if (k % s->cfg.filter_divisor == 0u) {
+        filter_epoch(s, t_us, k > 0u, &worst);
         updated = 1;
         for (int i = 0; i < VPMS_N_IMU; ++i) {
             size_t bad_index = 0;

@@ -416,11 +416,12 @@ static void test_closed_loop_converges_and_is_consistent(void **state)
     for (int k = 0; k < 3; ++k) {
         assert_true(r.late.disp_rms[k] < 3.0 * r.last.disp_sigma_m[k]);
     }
-    /* the health counts add up: every IMU tick accepted, DS every 10 ms */
+    /* the health counts add up: every IMU tick accepted, every DS sample (t = 0
+     * .. 60 s, one per 10 ms) used or gated */
     assert_int_equal(r.health[VPMS_SENSOR_IMU2].accepted, 60001);
     assert_int_equal(r.health[VPMS_SENSOR_IMU2].missing, 0);
     assert_int_equal(r.health[VPMS_SENSOR_DS].accepted + r.health[VPMS_SENSOR_DS].rejected_gate,
-                     6000);
+                     6001);
 }
 
 static void test_open_loop_degrades(void **state)

@@ -2,7 +2,11 @@
 # Install (as root) or name the Debian packages vpms needs. Used by make check/demo.
 # One list, so every target agrees on what "installed" means.
 set -eu
-PKGS="libcmocka-dev gcc-arm-none-eabi libnewlib-arm-none-eabi valgrind"
+PKGS="libcmocka-dev gcc-arm-none-eabi libnewlib-arm-none-eabi valgrind can-utils qemu-system-x86 busybox-static cpio xz-utils"
+# LCM bench tooling (issue 6): C library + lcm-gen/lcm-logger, Java jar and
+# jchart2d for lcm-spy, glib for pkg-config --libs lcm, iproute2 + util-linux
+# (unshare) for the private-namespace UDP test, a JDK to build the type jar.
+PKGS="$PKGS liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev pkg-config iproute2 util-linux default-jdk-headless"
 # plotting for make demo (tools/plot_sim.py runs on Debian's /usr/bin/python3)
 PKGS="$PKGS python3-matplotlib python3-numpy"
 

@@ -3,6 +3,10 @@
  *
  *   vpms-sim [--scenario paper|tactical] [--seed S] [--duration T] [--runs N]
  *            [--correction closed|open] [--out DIR] [--hp-corner HZ] [--quiet]
+ *            [--lcm URL [--speed X]]
+ *
+ * With --lcm the scenario's sensor samples (and truth) are streamed over LCM,
+ * paced at X times real time (default 1), for vpms-bench; nothing is written.
  *
  * Defaults: paper, seed 1, 300 s, 1 run, closed, out/. Run i uses seed S + i.
  * Writes DIR/errors.csv and DIR/estimates.csv (run 0), DIR/summary.json (all
@@ -20,13 +24,17 @@
 #include <unistd.h>
 
 #include "sim/run.h"
+#ifdef VPMS_WITH_LCM
+#include <lcm/lcm.h>
+#include "lcm/lcm_stream.h"
+#endif
 
 static void usage(FILE *f)
 {
     fprintf(f,
             "usage: vpms-sim [--scenario paper|tactical] [--seed S] [--duration T]\n"
             "                [--runs N] [--correction closed|open] [--out DIR]\n"
-            "                [--hp-corner HZ] [--quiet]\n"
+            "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X]]\n"
             "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
 }
 
@@ -136,6 +144,8 @@ int main(int argc, char **argv)
     sim_run_config_t rc;
     sim_run_config_default(&rc);
     const char *out_dir = "out";
+    const char *lcm_url = NULL;
+    double speed = 1.0;
     int quiet = 0;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
@@ -176,6 +186,10 @@ int main(int argc, char **argv)
             rc.correction = VPMS_OPEN_LOOP;
         } else if (strcmp(a, "--out") == 0) {
             out_dir = v;
+        } else if (strcmp(a, "--lcm") == 0) {
+            lcm_url = v;
+        } else if (strcmp(a, "--speed") == 0 && parse_double(v, &d) && d >= 0.0) {
+            speed = d;
         } else {
             fprintf(stderr, "vpms-sim: bad option or value: %s %s\n", a, v);
             usage(stderr);
@@ -184,6 +198,43 @@ int main(int argc, char **argv)
     }
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
     rc.progress = quiet ? 0 : (isatty(fileno(stderr)) ? 1 : 2);
+    if (lcm_url != NULL) {
+#ifdef VPMS_WITH_LCM
+        vlcm_stream_config_t sc;
+        vlcm_stream_config_default(&sc);
+        sc.preset = rc.preset;
+        sc.seed = rc.seed;
+        sc.duration_s = rc.duration_s;
+        sc.hp_corner_hz = rc.hp_corner_hz;
+        sc.speed = speed;
+        sc.progress = !quiet;
+        lcm_t *lcm = lcm_create(lcm_url);
+        if (lcm == NULL) {
+            fprintf(stderr, "vpms-sim: cannot open LCM %s\n", lcm_url);
+            return 1;
+        }
+        vlcm_stream_result_t sr;
+        const vpms_status_t lst = vlcm_stream_run(lcm, &sc, &sr);
+        lcm_destroy(lcm);
+        if (lst != VPMS_OK) {
+            fprintf(stderr, "vpms-sim: %s\n", vpms_status_str(lst));
+            return 1;
+        }
+        /* "key value" lines, for scripts (test/lcm, tools/lcm/bench-lcm.sh) */
+        printf("sent_imu1 %llu\nsent_imu2 %llu\nsent_ds %llu\nsent_ns %llu\nsent_truth %llu\n",
+               (unsigned long long)sr.sent[0], (unsigned long long)sr.sent[1],
+               (unsigned long long)sr.sent[2], (unsigned long long)sr.sent[3],
+               (unsigned long long)sr.sent[4]);
+        printf("publish_errors %llu\nticks %lld\nwall_s %.3f\nmax_lag_ms %.3f\n",
+               (unsigned long long)sr.publish_errors, (long long)sr.ticks, sr.wall_s,
+               (double)sr.max_lag_us * 1e-3);
+        return sr.publish_errors == 0u ? 0 : 1;
+#else
+        (void)speed;
+        fprintf(stderr, "vpms-sim: built without LCM\n");
+        return 2;
+#endif
+    }
     if (mkdir(out_dir, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "vpms-sim: cannot create %s: %s\n", out_dir, strerror(errno));
         return 1;

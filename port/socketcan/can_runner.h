@@ -13,8 +13,9 @@
  * missing (counted as VPMS_CAN_PH_TIMEOUT; the core counts the tick's missing
  * sample too). The library sees the sensors' own time stamps, never the
  * receive time, so a CAN replay gives the offline run bit for bit.
- * Deadline: strict (stall_timeout_ms after the last received frame; for
- * replays and tests) or real time (rt_budget_us after the tick's wall time,
+ * Deadline: strict (stall_timeout_ms after the last received frame or the
+ * last deadline; after 10 deadlines in a row without a frame the source is
+ * taken as gone and ticks no longer wait; for replays and tests) or real time (rt_budget_us after the tick's wall time,
  * the wall clock locked to the data by the first IMU1 sample).
  * Kernel receive time stamps feed the latency health (max inter-arrival gap).
  */
@@ -82,7 +83,9 @@ typedef struct {
     int64_t rx_last_ns[CAN_N_S];  /**< kernel receive time of the last sample */
     int64_t gap_max_ns[CAN_N_S];  /**< largest receive gap seen (latency health) */
     int64_t wall0_ns;             /**< real-time mode: wall time of t = 0 (0: not locked) */
-    int64_t last_frame_wall_ns;
+    int64_t last_frame_wall_ns;   /**< last frame or last deadline (strict mode's reference) */
+    uint32_t deadlines_in_row;    /**< >= 10: the source is gone, stop waiting */
+    int64_t last_done_t_us;       /**< time of the last tick processed (FLOW re-sent on idle) */
     uint32_t timeout_missing;     /**< samples declared missing after the deadline */
     uint32_t queue_full;          /**< samples dropped: runner queue full */
     uint32_t sensor_fault;        /**< samples with VPMS_CAN_STATUS_FAULT, not used */
@@ -135,7 +138,9 @@ vpms_status_t can_runner_tick(can_runner_t *r, vpms_t *sys, const vpms_hal_t *ha
  *  the bus counters. */
 void can_runner_health(const can_runner_t *r, uint32_t ph[VPMS_CAN_N_PH]);
 
-/** Send the FLOW frame for the tick at t_us (the producer's flow control). */
+/** Send the FLOW frame for the tick at t_us (the producer's flow control; also
+ *  re-sent with the last processed tick whenever a wait idles 100 ms, so a
+ *  producer started late or a FLOW lost on the bus does not stall the pair). */
 void can_runner_send_flow(can_runner_t *r, int64_t t_us);
 
 #ifdef __cplusplus

@@ -1,1 +1,301 @@
-int main(void) { return 0; }
+/*
+ * vpms-log2csv: an LCM log (lcm-logger) -> the simulator's CSVs, so the same
+ * plotting script (tools/plot_sim.py) draws live-bench and simulated runs.
+ *
+ *   vpms-log2csv LOG [--out DIR] [--prefix P] [--every N] [--est-every N]
+ *
+ * Reads PREFIX{OUTPUT,HEALTH,TRUTH} (default prefix VPMS_), matched by tick.
+ * Writes DIR/outputs.csv (every output: the estimates and their 1-sigma) and,
+ * when the log holds the simulator's truth, DIR/errors.csv (every N-th tick,
+ * default 10 = the filter rate; columns of tools/sim/run.c) and
+ * DIR/estimates.csv (every est-every-th tick, default 100, from the health
+ * messages). Default DIR: out/.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <lcm/eventlog.h>
+
+#include "lcm/lcm_msgs.h"
+
+#define PI 3.14159265358979323846
+#define RAD2DEGPH (180.0 / PI * 3600.0)
+
+typedef struct {
+    int have_out, have_truth, have_health;
+    vpms_output_msg_t out;
+    vpms_truth_msg_t truth;
+    vpms_filter_health_msg_t filter[2];
+} row_t;
+
+static row_t *g_rows;
+static size_t g_n, g_cap;
+
+static row_t *row_at(int64_t tick)
+{
+    if (tick < 0 || tick > 100000000) {
+        return NULL;
+    }
+    const size_t i = (size_t)tick;
+    if (i >= g_cap) {
+        size_t cap = g_cap ? g_cap : 4096;
+        while (cap <= i) {
+            cap *= 2;
+        }
+        row_t *nr = realloc(g_rows, cap * sizeof *nr);
+        if (nr == NULL) {
+            return NULL;
+        }
+        memset(nr + g_cap, 0, (cap - g_cap) * sizeof *nr);
+        g_rows = nr;
+        g_cap = cap;
+    }
+    if (i + 1 > g_n) {
+        g_n = i + 1;
+    }
+    return &g_rows[i];
+}
+
+/* e^T P^-1 e for a 6x6 SPD P (Cholesky); 0 if P is not positive definite. */
+static int nees6(const double e[6], const double p[6][6], double *out)
+{
+    double l[6][6] = {{0}};
+    for (int i = 0; i < 6; ++i) {
+        for (int j = 0; j <= i; ++j) {
+            double s = p[i][j];
+            for (int k = 0; k < j; ++k) {
+                s -= l[i][k] * l[j][k];
+            }
+            if (i == j) {
+                if (!(s > 0.0) || !isfinite(s)) {
+                    return 0;
+                }
+                l[i][i] = sqrt(s);
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    double y[6], q = 0.0;
+    for (int i = 0; i < 6; ++i) {
+        double s = e[i];
+        for (int k = 0; k < i; ++k) {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s / l[i][i];
+        q += y[i] * y[i];
+    }
+    *out = q;
+    return 1;
+}
+
+static void v3(FILE *f, const double v[3], double scale)
+{
+    fprintf(f, ",%.9g,%.9g,%.9g", v[0] * scale, v[1] * scale, v[2] * scale);
+}
+
+static void v3diff(FILE *f, const double a[3], const double b[3], double e[3])
+{
+    for (int i = 0; i < 3; ++i) {
+        e[i] = a[i] - b[i];
+    }
+    v3(f, e, 1.0);
+}
+
+int main(int argc, char **argv)
+{
+    const char *log_path = NULL, *out_dir = "out", *prefix = "VPMS_";
+    long every = 10, est_every = 100;
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        if (a[0] != '-' && log_path == NULL) {
+            log_path = a;
+            continue;
+        }
+        if (i + 1 >= argc) {
+            fprintf(stderr, "usage: vpms-log2csv LOG [--out DIR] [--prefix P] [--every N] [--est-every N]\n");
+            return 2;
+        }
+        const char *v = argv[++i];
+        if (strcmp(a, "--out") == 0) {
+            out_dir = v;
+        } else if (strcmp(a, "--prefix") == 0) {
+            prefix = v;
+        } else if (strcmp(a, "--every") == 0 && atol(v) >= 1) {
+            every = atol(v);
+        } else if (strcmp(a, "--est-every") == 0 && atol(v) >= 1) {
+            est_every = atol(v);
+        } else {
+            fprintf(stderr, "vpms-log2csv: bad option %s %s\n", a, v);
+            return 2;
+        }
+    }
+    if (log_path == NULL) {
+        fprintf(stderr, "usage: vpms-log2csv LOG [--out DIR] [--prefix P] [--every N] [--est-every N]\n");
+        return 2;
+    }
+    char ch_out[128], ch_health[128], ch_truth[128];
+    snprintf(ch_out, sizeof ch_out, "%sOUTPUT", prefix);
+    snprintf(ch_health, sizeof ch_health, "%sHEALTH", prefix);
+    snprintf(ch_truth, sizeof ch_truth, "%sTRUTH", prefix);
+    lcm_eventlog_t *log = lcm_eventlog_create(log_path, "r");
+    if (log == NULL) {
+        fprintf(stderr, "vpms-log2csv: cannot read %s\n", log_path);
+        return 1;
+    }
+    uint64_t n_out = 0, n_truth = 0, n_health = 0, n_bad = 0;
+    static vpms_health_msg_t hm;
+    for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != NULL;
+         lcm_eventlog_free_event(ev)) {
+        const int len = (int)ev->datalen;
+        if (strcmp(ev->channel, ch_out) == 0) {
+            vpms_output_msg_t m;
+            row_t *r;
+            if (vpms_output_msg_t_decode(ev->data, 0, len, &m) < 0 || (r = row_at(m.tick)) == NULL) {
+                ++n_bad;
+                continue;
+            }
+            r->out = m;
+            r->have_out = 1;
+            ++n_out;
+        } else if (strcmp(ev->channel, ch_truth) == 0) {
+            vpms_truth_msg_t m;
+            row_t *r;
+            if (vpms_truth_msg_t_decode(ev->data, 0, len, &m) < 0 || (r = row_at(m.seq)) == NULL) {
+                ++n_bad;
+                continue;
+            }
+            r->truth = m;
+            r->have_truth = 1;
+            ++n_truth;
+        } else if (strcmp(ev->channel, ch_health) == 0) {
+            row_t *r;
+            if (vpms_health_msg_t_decode(ev->data, 0, len, &hm) < 0 || (r = row_at(hm.tick)) == NULL) {
+                ++n_bad;
+                continue;
+            }
+            memcpy(r->filter, hm.filter, sizeof r->filter);
+            r->have_health = 1;
+            ++n_health;
+        }
+    }
+    lcm_eventlog_destroy(log);
+    if (mkdir(out_dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "vpms-log2csv: cannot create %s: %s\n", out_dir, strerror(errno));
+        return 1;
+    }
+    char path[4096];
+    snprintf(path, sizeof path, "%s/outputs.csv", out_dir);
+    FILE *fo = fopen(path, "w");
+    FILE *fe = NULL, *fs = NULL;
+    if (n_truth > 0u) {
+        snprintf(path, sizeof path, "%s/errors.csv", out_dir);
+        fe = fopen(path, "w");
+        snprintf(path, sizeof path, "%s/estimates.csv", out_dir);
+        fs = fopen(path, "w");
+    }
+    if (fo == NULL || (n_truth > 0u && (fe == NULL || fs == NULL))) {
+        fprintf(stderr, "vpms-log2csv: cannot write in %s\n", out_dir);
+        return 1;
+    }
+    fprintf(fo, "t_s,tick,filter_updated,disp_x_m,disp_y_m,disp_z_m,vel_x_mps,vel_y_mps,vel_z_mps,"
+                "acc_x_mps2,acc_y_mps2,acc_z_mps2,dyn_disp_x_m,dyn_disp_y_m,dyn_disp_z_m,"
+                "disp_sigma_x_m,disp_sigma_y_m,disp_sigma_z_m,vel_sigma_x_mps,vel_sigma_y_mps,"
+                "vel_sigma_z_mps,acc_sigma_x_mps2,acc_sigma_y_mps2,acc_sigma_z_mps2\n");
+    if (fe != NULL) {
+        fprintf(fe, "t_s,disp_err_x_m,disp_err_y_m,disp_err_z_m,"
+                    "dyn_disp_err_x_m,dyn_disp_err_y_m,dyn_disp_err_z_m,"
+                    "vel_err_x_mps,vel_err_y_mps,vel_err_z_mps,"
+                    "acc_err_x_mps2,acc_err_y_mps2,acc_err_z_mps2,"
+                    "disp_sigma_x_m,disp_sigma_y_m,disp_sigma_z_m,"
+                    "vel_sigma_x_mps,vel_sigma_y_mps,vel_sigma_z_mps,"
+                    "acc_sigma_x_mps2,acc_sigma_y_mps2,acc_sigma_z_mps2,"
+                    "disp_true_x_m,disp_true_y_m,disp_true_z_m,nees\n");
+        fprintf(fs, "t_s");
+        for (int i = 1; i <= 2; ++i) {
+            const char *ax = "xyz";
+            for (int k = 0; k < 3; ++k) fprintf(fs, ",imu%d_gyro_est_%c_degph", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(fs, ",imu%d_gyro_true_%c_degph", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(fs, ",imu%d_gyro_sigma_%c_degph", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(fs, ",imu%d_acc_est_%c_mps2", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(fs, ",imu%d_acc_true_%c_mps2", i, ax[k]);
+            for (int k = 0; k < 3; ++k) fprintf(fs, ",imu%d_acc_sigma_%c_mps2", i, ax[k]);
+        }
+        fprintf(fs, "\n");
+    }
+    uint64_t n_err = 0, n_est = 0;
+    for (size_t k = 0; k < g_n; ++k) {
+        const row_t *r = &g_rows[k];
+        if (!r->have_out) {
+            continue;
+        }
+        const vpms_output_msg_t *o = &r->out;
+        const double t_s = (double)o->t_us * 1e-6;
+        fprintf(fo, "%.9g,%lld,%d", t_s, (long long)o->tick, o->filter_updated ? 1 : 0);
+        v3(fo, o->disp_body1_m, 1.0);
+        v3(fo, o->vel_body1_mps, 1.0);
+        v3(fo, o->acc_body1_mps2, 1.0);
+        v3(fo, o->dyn_disp_body1_m, 1.0);
+        v3(fo, o->disp_sigma_m, 1.0);
+        v3(fo, o->vel_sigma_mps, 1.0);
+        v3(fo, o->acc_sigma_mps2, 1.0);
+        fprintf(fo, "\n");
+        if (fe == NULL || !r->have_truth) {
+            continue;
+        }
+        const vpms_truth_msg_t *tr = &r->truth;
+        if (o->tick % every == 0) {
+            double ed[3], ey[3], ev[3], ea[3];
+            fprintf(fe, "%.9g", t_s);
+            v3diff(fe, o->disp_body1_m, tr->disp_body1_m, ed);
+            v3diff(fe, o->dyn_disp_body1_m, tr->dyn_disp_body1_m, ey);
+            v3diff(fe, o->vel_body1_mps, tr->vel_body1_mps, ev);
+            v3diff(fe, o->acc_body1_mps2, tr->acc_body1_mps2, ea);
+            v3(fe, o->disp_sigma_m, 1.0);
+            v3(fe, o->vel_sigma_mps, 1.0);
+            v3(fe, o->acc_sigma_mps2, 1.0);
+            v3(fe, tr->disp_body1_m, 1.0);
+            const double e6[6] = {ed[0], ed[1], ed[2], ev[0], ev[1], ev[2]};
+            double nees = -1.0;
+            if (!nees6(e6, o->dispvel_cov, &nees)) {
+                nees = -1.0;
+            }
+            fprintf(fe, ",%.9g\n", nees);
+            ++n_err;
+        }
+        if (o->tick % est_every == 0 && r->have_health) {
+            fprintf(fs, "%.9g", t_s);
+            for (int i = 0; i < 2; ++i) {
+                const vpms_filter_health_msg_t *f = &r->filter[i];
+                v3(fs, f->gyro_sys_rad_s, RAD2DEGPH);
+                v3(fs, tr->gyro_sys_rad_s[i], RAD2DEGPH);
+                v3(fs, f->gyro_sys_sigma, RAD2DEGPH);
+                v3(fs, f->acc_sys_mps2, 1.0);
+                v3(fs, tr->acc_sys_mps2[i], 1.0);
+                v3(fs, f->acc_sys_sigma, 1.0);
+            }
+            fprintf(fs, "\n");
+            ++n_est;
+        }
+    }
+    int ok = fclose(fo) == 0;
+    if (fe != NULL) {
+        ok &= fclose(fe) == 0;
+        ok &= fclose(fs) == 0;
+    }
+    free(g_rows);
+    printf("vpms-log2csv: %llu outputs, %llu health, %llu truth messages (%llu undecodable); "
+           "wrote %s/outputs.csv",
+           (unsigned long long)n_out, (unsigned long long)n_health, (unsigned long long)n_truth,
+           (unsigned long long)n_bad, out_dir);
+    if (fe != NULL) {
+        printf(", errors.csv (%llu rows), estimates.csv (%llu rows)", (unsigned long long)n_err,
+               (unsigned long long)n_est);
+    }
+    printf("\n");
+    return ok ? 0 : 1;
+}

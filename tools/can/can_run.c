@@ -1,0 +1,196 @@
+/* Consumer side of the CAN scenario (can_run.h). */
+#include "can/can_run.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "sim/sim_port.h"
+#include "socketcan/can_socket.h"
+
+static sim_scenario_t g_sc;
+static vpms_t g_sys;
+static can_runner_t g_runner;
+static sim_port_t g_sport;
+
+void can_run_opts_default(can_run_opts_t *o)
+{
+    memset(o, 0, sizeof *o);
+    o->preset = &sim_preset_paper;
+    o->seed = 1u;
+    o->duration_s = 20.0;
+    o->stall_timeout_ms = 5000;
+    o->publish_outputs = 1;
+}
+
+static uint64_t fnv(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    for (size_t i = 0; i < n; ++i) {
+        h = (h ^ b[i]) * 1099511628211ull;
+    }
+    return h;
+}
+
+uint64_t can_run_digest(uint64_t h, const vpms_output_t *out)
+{
+    h = fnv(h, &out->t_us, sizeof out->t_us);
+    h = fnv(h, &out->tick, sizeof out->tick);
+    h = fnv(h, &out->filter_updated, sizeof out->filter_updated);
+    const size_t from = offsetof(vpms_output_t, disp_body1_m);
+    return fnv(h, (const unsigned char *)out + from, sizeof *out - from);
+}
+
+static vpms_status_t setup(const can_run_opts_t *o, vpms_config_t *cfg, int64_t *n_ticks)
+{
+    if (o == NULL || o->preset == NULL) {
+        return VPMS_E_NULL;
+    }
+    const sim_preset_t *p = o->preset;
+    if (p->imu_rate_hz == 0u || 1000000u % p->imu_rate_hz != 0u) {
+        return VPMS_E_CONFIG;
+    }
+    vpms_status_t st = sim_scenario_init(&g_sc, p, o->seed, 0.1, (double)p->imu_rate_hz);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    sim_scenario_config(&g_sc, VPMS_CLOSED_LOOP, cfg);
+    cfg->hp_corner_hz = 0.1;
+    *n_ticks = (int64_t)llround(o->duration_s * (double)p->imu_rate_hz);
+    return vpms_init(&g_sys, cfg, &g_sc.nav_init[VPMS_IMU1], &g_sc.nav_init[VPMS_IMU2]);
+}
+
+static void finish(can_run_result_t *res, const vpms_output_t *out)
+{
+    res->last = *out;
+    memcpy(res->health, out->health, sizeof res->health);
+}
+
+vpms_status_t can_run_offline(const can_run_opts_t *o, can_run_result_t *res)
+{
+    if (res == NULL) {
+        return VPMS_E_NULL;
+    }
+    memset(res, 0, sizeof *res);
+    vpms_config_t cfg;
+    int64_t n_ticks = 0;
+    vpms_status_t st = setup(o, &cfg, &n_ticks);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    const int64_t per = 1000000 / (int64_t)cfg.imu_rate_hz;
+    vpms_hal_t hal;
+    st = sim_port_init(&g_sport, &g_sc, n_ticks * per, &hal);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    vpms_output_t out;
+    memset(&out, 0, sizeof out);
+    res->digest = 1469598103934665603ull;
+    for (int64_t k = 0; k <= n_ticks; ++k) {
+        sim_port_set_time(&g_sport, k * per);
+        if (vpms_run_tick(&g_sys, &hal, &out) != VPMS_OK) {
+            ++res->step_errors;
+        }
+        res->digest = can_run_digest(res->digest, &out);
+        ++res->ticks;
+    }
+    finish(res, &out);
+    return VPMS_OK;
+}
+
+vpms_status_t can_run_bus(const can_run_opts_t *o, const can_bus_t *bus,
+                          void (*chain)(void *ctx, const vpms_output_t *out), void *chain_ctx,
+                          can_run_result_t *res)
+{
+    if (res == NULL || bus == NULL) {
+        return VPMS_E_NULL;
+    }
+    memset(res, 0, sizeof *res);
+    vpms_config_t cfg;
+    int64_t n_ticks = 0;
+    vpms_status_t st = setup(o, &cfg, &n_ticks);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    can_runner_config_t rc;
+    can_runner_config_default(&rc, &cfg);
+    rc.stall_timeout_ms = o->stall_timeout_ms;
+    rc.rt_budget_us = o->rt_budget_us;
+    rc.publish_outputs = o->publish_outputs;
+    vpms_hal_t hal;
+    st = can_runner_init(&g_runner, &rc, bus, &hal);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    can_runner_chain(&g_runner, chain, chain_ctx);
+    /* tell the producer we are here (flow control starts from "nothing processed") */
+    can_runner_send_flow(&g_runner, -(int64_t)(1000000 / (int64_t)cfg.imu_rate_hz));
+    vpms_output_t out;
+    memset(&out, 0, sizeof out);
+    res->digest = 1469598103934665603ull;
+    for (int64_t k = 0; k <= n_ticks; ++k) {
+        if (can_runner_tick(&g_runner, &g_sys, &hal, &out) != VPMS_OK) {
+            ++res->step_errors;
+        }
+        res->digest = can_run_digest(res->digest, &out);
+        ++res->ticks;
+    }
+    can_runner_send_flow(&g_runner, INT64_MAX / 2);   /* release a waiting producer */
+    can_runner_poll(&g_runner);                       /* count what is still in flight */
+    can_runner_health(&g_runner, res->ph);
+    res->sensor_fault = g_runner.sensor_fault;
+    res->tx_failed = g_runner.tx_failed;
+    res->queue_full = g_runner.queue_full;
+    res->samples = g_runner.samples_in;
+    for (int s = 0; s < CAN_N_S; ++s) {
+        res->gap_max_us[s] = g_runner.gap_max_ns[s] / 1000;
+    }
+    finish(res, &out);
+    return VPMS_OK;
+}
+
+int can_run_socket(const char *iface, const can_run_opts_t *o, can_run_result_t *res, FILE *log)
+{
+    static const unsigned pdus[6] = { VPMS_CAN_PDU_IMU1, VPMS_CAN_PDU_IMU2, VPMS_CAN_PDU_DS,
+                                      VPMS_CAN_PDU_NS_PV, VPMS_CAN_PDU_NS_ATT01,
+                                      VPMS_CAN_PDU_NS_ATT2 };
+    static can_socket_t sock;
+    can_bus_t bus;
+    if (can_socket_open(&sock, iface, pdus, 6u, &bus) != 0) {
+        fprintf(log, "vpms-can-run: cannot open CAN FD socket on %s: %s\n", iface, strerror(errno));
+        return 1;
+    }
+    const vpms_status_t st = can_run_bus(o, &bus, NULL, NULL, res);
+    can_socket_close(&sock);
+    if (st != VPMS_OK) {
+        fprintf(log, "vpms-can-run: setup failed: %s\n", vpms_status_str(st));
+        return 1;
+    }
+    return 0;
+}
+
+void can_run_print(FILE *f, const char *tag, const can_run_result_t *r)
+{
+    static const char *const ph_name[VPMS_CAN_N_PH] = {
+        "frames", "crc", "repeated", "lost", "length", "reassembly", "incomplete",
+        "timeout", "bus_off", "err_passive", "overflow", "reconnect"
+    };
+    fprintf(f, "RESULT %s ticks=%llu digest=%016llx step_errors=%u samples=%llu", tag,
+            (unsigned long long)r->ticks, (unsigned long long)r->digest, r->step_errors,
+            (unsigned long long)r->samples);
+    for (int i = 0; i < VPMS_CAN_N_PH; ++i) {
+        fprintf(f, " %s=%u", ph_name[i], r->ph[i]);
+    }
+    static const char *const sn[VPMS_N_SENSORS] = { "imu1", "imu2", "ds", "ns" };
+    for (int s = 0; s < VPMS_N_SENSORS; ++s) {
+        fprintf(f, " %s_accepted=%u %s_missing=%u %s_rejected=%u", sn[s], r->health[s].accepted,
+                sn[s], r->health[s].missing, sn[s],
+                r->health[s].rejected_time + r->health[s].rejected_late +
+                    r->health[s].rejected_full + r->health[s].rejected_range +
+                    r->health[s].rejected_nonfinite);
+    }
+    fprintf(f, " queue_full=%u tx_failed=%u gap_max_us_imu1=%lld disp_x=%.17g\n", r->queue_full,
+            r->tx_failed, (long long)r->gap_max_us[CAN_S_IMU1], r->last.disp_body1_m[0]);
+}
