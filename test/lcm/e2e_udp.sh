@@ -18,8 +18,8 @@ B=$(cd "$B" && pwd)
 SEED=7
 DUR=30
 SPEED=10
-LDUR=5      # the lcm-logger recording: 5 s at 2x
-LSPEED=2
+LDUR=5      # the lcm-logger recording: 5 s at 1x (lcm-logger 1.3.1 keeps
+LSPEED=1    # LCM's 30-message queue: at 2x beside the bench it lost some)
 pass=0; fail=0
 ok()  { pass=$((pass + 1)); echo "[  PASS  ] $1"; }
 bad() { fail=$((fail + 1)); echo "[  FAIL  ] $1"; }

@@ -176,13 +176,14 @@ int can_sim_stream(const char *iface, const can_sim_opts_t *o, FILE *log)
         if (o->fault_errframes) {
             const int64_t nt = g_prod.n_ticks, k = g_prod.k - 1;
             uint8_t d[8] = { 0, 0, 0, 0, 0, 0, 0, 0 };
-            /* at 1/6, 1/3 and 5/6 of the run (the QEMU test takes the link down mid-run) */
-            if (k == nt / 6) {
+            /* early in the run, at 1/20, 2/20 and 3/20 (the QEMU test takes the link
+             * down mid-run; an error frame sent then would be lost with the link) */
+            if (k == nt / 20) {
                 err_frames += can_socket_send_error(&sock, CAN_ERR_BUSOFF, d) == 0;
-            } else if (k == nt / 3) {
+            } else if (k == (2 * nt) / 20) {
                 d[1] = CAN_ERR_CRTL_RX_PASSIVE;
                 err_frames += can_socket_send_error(&sock, CAN_ERR_CRTL, d) == 0;
-            } else if (k == (5 * nt) / 6) {
+            } else if (k == (3 * nt) / 20) {
                 d[1] = CAN_ERR_CRTL_RX_OVERFLOW;
                 err_frames += can_socket_send_error(&sock, CAN_ERR_CRTL, d) == 0;
             }
