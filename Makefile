@@ -87,8 +87,8 @@ deps:
 
 check: deps
 	@$(MAKE) --no-print-directory cross
-	@$(MAKE) --no-print-directory tests lcm-tests
-	@BUILD=$(BUILD) sh tools/run-tests.sh $(TESTS) $(LCM_TESTS) $(LCM_SCRIPTS)
+	@$(MAKE) --no-print-directory tests lcm-tests can-dbc-check can-vm
+	@BUILD=$(BUILD) sh tools/run-tests.sh $(TESTS) $(LCM_TESTS) $(LCM_SCRIPTS) test/can/qemu-test.sh
 
 # Sanitizer build in its own tree so it never mixes objects with the normal one.
 check-asan: deps
@@ -196,8 +196,8 @@ $(LCMLIB): $(LCM_GEN_OBJS) $(LCM_PORT_OBJS)
 	rm -f $@ && $(AR) rcs $@ $^
 
 LCM_LINK = $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PKG_LIBS) -lm
-$(BUILD)/vpms-bench: tools/lcm/vpms-bench.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
-	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCM_LINK)
+$(BUILD)/vpms-bench: tools/lcm/vpms-bench.c $(LCMLIB) $(BUILD)/libvpmscan.a $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(BUILD)/libvpmscan.a $(LCM_LINK)
 $(BUILD)/vpms-log2csv: tools/lcm/vpms-log2csv.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
 	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCM_LINK)
 
@@ -205,10 +205,11 @@ $(BUILD)/lcm/test/%: test/lcm/%.c $(LCMLIB) $(SIMLIB) $(TSUPLIB) $(LIB) $(LCM_PO
 	@mkdir -p $(@D)
 	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(LCMLIB) $(TSUPLIB) $(SIMLIB) $(LIB) $(LCM_PKG_LIBS) -lcmocka -lm
 
-# vpms-sim streams over LCM with --lcm (explicit rule: wins over vpms-%).
-$(BUILD)/vpms-sim: tools/vpms-sim.c $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
+# vpms-sim streams over LCM (--lcm) or puts frames on a CAN bus (--can);
+# explicit rule: wins over vpms-%. CANLIB and CAN_HDRS are defined below.
+$(BUILD)/vpms-sim: tools/vpms-sim.c $(LCMLIB) $(BUILD)/libvpmscan.a $(SIMLIB) $(LIB) $(LCM_PORT_HDRS) $(HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) -DVPMS_WITH_LCM $< -o $@ $(LDFLAGS) $(LCM_LINK)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) -DVPMS_WITH_LCM $< -o $@ $(LDFLAGS) $(BUILD)/libvpmscan.a $(LCM_LINK)
 
 lcm-tools: $(LCM_PROGS)
 lcm-tests: $(LCM_TESTS) $(LCM_PROGS) $(TOOLS)
@@ -281,7 +282,7 @@ CAN_VM    := $(BUILD)/can-vm/vpms-can-sim $(BUILD)/can-vm/vpms-can-run
 CAN_TESTS := $(BUILD)/test/test_cancodec $(BUILD)/test/test_can_runner
 CAN_LINK   = $(CANLIB) $(SIMLIB) $(LIB) $(LDLIBS_HOST)
 
-.PHONY: check-can can-vm
+.PHONY: check-can can-vm can-dbc-check
 all: $(CAN_TOOLS)
 tests: $(CAN_TOOLS)
 

@@ -3,10 +3,12 @@
  *
  *   vpms-sim [--scenario paper|tactical] [--seed S] [--duration T] [--runs N]
  *            [--correction closed|open] [--out DIR] [--hp-corner HZ] [--quiet]
- *            [--lcm URL [--speed X]]
+ *            [--lcm URL [--speed X]] [--can IFACE]
  *
  * With --lcm the scenario's sensor samples (and truth) are streamed over LCM,
  * paced at X times real time (default 1), for vpms-bench; nothing is written.
+ * With --can the sensor frames go on a SocketCAN bus (port/socketcan/PROTOCOL.md),
+ * paced by the consumer's FLOW frames.
  *
  * Defaults: paper, seed 1, 300 s, 1 run, closed, out/. Run i uses seed S + i.
  * Writes DIR/errors.csv and DIR/estimates.csv (run 0), DIR/summary.json (all
@@ -24,6 +26,7 @@
 #include <unistd.h>
 
 #include "sim/run.h"
+#include "can/can_sim.h"
 #ifdef VPMS_WITH_LCM
 #include <lcm/lcm.h>
 #include "lcm/lcm_stream.h"
@@ -34,7 +37,7 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: vpms-sim [--scenario paper|tactical] [--seed S] [--duration T]\n"
             "                [--runs N] [--correction closed|open] [--out DIR]\n"
-            "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X]]\n"
+            "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X]] [--can IFACE]\n"
             "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
 }
 
@@ -145,6 +148,7 @@ int main(int argc, char **argv)
     sim_run_config_default(&rc);
     const char *out_dir = "out";
     const char *lcm_url = NULL;
+    const char *can_iface = NULL;
     double speed = 1.0;
     int quiet = 0;
     for (int i = 1; i < argc; ++i) {
@@ -188,6 +192,8 @@ int main(int argc, char **argv)
             out_dir = v;
         } else if (strcmp(a, "--lcm") == 0) {
             lcm_url = v;
+        } else if (strcmp(a, "--can") == 0) {
+            can_iface = v;
         } else if (strcmp(a, "--speed") == 0 && parse_double(v, &d) && d >= 0.0) {
             speed = d;
         } else {
@@ -198,6 +204,15 @@ int main(int argc, char **argv)
     }
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
     rc.progress = quiet ? 0 : (isatty(fileno(stderr)) ? 1 : 2);
+    if (can_iface != NULL) {
+        can_sim_opts_t co;
+        can_sim_opts_default(&co);
+        co.preset = rc.preset;
+        co.seed = rc.seed;
+        co.duration_s = rc.duration_s;
+        co.window_ticks = 40; /* paced by the consumer's FLOW frames */
+        return can_sim_stream(can_iface, &co, stdout);
+    }
     if (lcm_url != NULL) {
 #ifdef VPMS_WITH_LCM
         vlcm_stream_config_t sc;

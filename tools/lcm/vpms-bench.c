@@ -7,7 +7,7 @@
  *              [--scenario paper|tactical] [--seed S] [--correction closed|open]
  *              [--hp-corner HZ] [--duration T] [--timeout-ms MS] [--idle-s S]
  *              [--start-timeout-s S] [--output-every N] [--health-every N]
- *              [--check] [--dump FILE] [--stats FILE] [--quiet]
+ *              [--check] [--dump FILE] [--stats FILE] [--quiet] [--can IFACE]
  *
  * Configuration and initial alignment are the simulator's for (scenario,
  * seed): the same figures vpms-sim uses. Ticks run in lockstep with the data
@@ -21,6 +21,10 @@
  * --dump FILE writes every tick's output and health as LCM-encoded messages
  * (without transport counters): equal files = equal outputs.
  * --stats FILE writes "key value" lines (counters, latency) for scripts.
+ * --can IFACE takes the sensors from a SocketCAN bus instead (port/socketcan,
+ * lockstep with the frames' time stamps) and publishes the outputs on LCM: the
+ * HAL mixes the two ports. --check then compares the run's digest with the
+ * offline run's.
  * Exit status: 0; 1 on a --check mismatch or an error; 2 on bad usage.
  */
 #include <errno.h>
@@ -32,8 +36,10 @@
 
 #include <lcm/lcm.h>
 
+#include "can/can_run.h"
 #include "lcm/lcm_port.h"
 #include "lcm/lcm_ref.h"
+#include "socketcan/can_socket.h"
 
 #define LAT_BINS 200000 /* 1 us bins up to 200 ms */
 
@@ -107,9 +113,55 @@ static int dump_tick(FILE *f, const vpms_output_t *out, vpms_status_t st)
     return n >= 0 && fwrite(buf, 1, (size_t)n, f) == (size_t)n;
 }
 
+/* --can: sensors from SocketCAN, outputs through the LCM port's publisher. */
+static int run_can(const char *iface, const sim_preset_t *preset, uint64_t seed, double duration,
+                   int check, const vpms_hal_t *lcm_hal, int quiet)
+{
+    static const unsigned pdus[6] = {VPMS_CAN_PDU_IMU1,  VPMS_CAN_PDU_IMU2,     VPMS_CAN_PDU_DS,
+                                     VPMS_CAN_PDU_NS_PV, VPMS_CAN_PDU_NS_ATT01, VPMS_CAN_PDU_NS_ATT2};
+    static can_socket_t sock;
+    static can_run_result_t res, ref;
+    can_bus_t bus;
+    if (duration <= 0.0) {
+        fprintf(stderr, "vpms-bench: --can needs --duration\n");
+        return 0;
+    }
+    if (can_socket_open(&sock, iface, pdus, 6, &bus) != 0) {
+        fprintf(stderr, "vpms-bench: cannot open CAN %s: %s\n", iface, strerror(errno));
+        return 0;
+    }
+    can_run_opts_t o;
+    can_run_opts_default(&o);
+    o.preset = preset;
+    o.seed = seed;
+    o.duration_s = duration;
+    o.publish_outputs = 0; /* outputs go to LCM */
+    vpms_status_t st = can_run_bus(&o, &bus, lcm_hal->publish, lcm_hal->ctx, &res);
+    can_socket_close(&sock);
+    if (st != VPMS_OK) {
+        fprintf(stderr, "vpms-bench: CAN run failed: %s\n", vpms_status_str(st));
+        return 0;
+    }
+    if (!quiet) {
+        printf("vpms-bench: %llu ticks from CAN %s, digest %016llx, %u step errors\n",
+               (unsigned long long)res.ticks, iface, (unsigned long long)res.digest, res.step_errors);
+    }
+    if (check) {
+        st = can_run_offline(&o, &ref);
+        if (st != VPMS_OK || ref.digest != res.digest) {
+            printf("check: FAILED: digest %016llx, offline %016llx\n",
+                   (unsigned long long)res.digest, (unsigned long long)ref.digest);
+            return 0;
+        }
+        printf("check: all %llu ticks equal the offline run (digest)\n", (unsigned long long)res.ticks);
+    }
+    return 1;
+}
+
 int main(int argc, char **argv)
 {
     const char *url = NULL, *replay = NULL, *prefix = "VPMS_", *dump_path = NULL, *stats_path = NULL;
+    const char *can_iface = NULL;
     const sim_preset_t *preset = &sim_preset_paper;
     uint64_t seed = 1u;
     vpms_correction_t correction = VPMS_CLOSED_LOOP;
@@ -140,7 +192,9 @@ int main(int argc, char **argv)
             return 2;
         }
         ++i;
-        if (strcmp(a, "--lcm-url") == 0) {
+        if (strcmp(a, "--can") == 0) {
+            can_iface = v;
+        } else if (strcmp(a, "--lcm-url") == 0) {
             url = v;
         } else if (strcmp(a, "--replay") == 0) {
             replay = v;
@@ -237,6 +291,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "vpms-bench: port: %s\n", vpms_status_str(st));
         lcm_destroy(lcm);
         return 1;
+    }
+    if (can_iface != NULL) {
+        return run_can(can_iface, preset, seed, duration, check, &hal, quiet) ? 0 : 1;
     }
     g_port.output_every = (uint32_t)output_every;
     if (health_every != 0u) {
