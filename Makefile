@@ -266,6 +266,22 @@ lcm-spy: lcm-jar
 	CLASSPATH=$(BUILD)/lcm/vpms_types.jar java -Djava.net.preferIPv4Stack=true -Xmx128m \
 	  -cp $(LCM_JAVA_CP):$(BUILD)/lcm/vpms_types.jar lcm.spy.Spy $(if $(LCM_URL),--lcm-url=$(LCM_URL))
 
+# Python types for tools/plot_lcm.py (lcm-gen -p, package vpms) and its pinned
+# venv ($(BUILD)/venv, tools/venv.sh; tools/deps.sh also makes it):
+#   make lcm-py   $(BUILD)/lcm/py/vpms/*.py
+#   make venv     $(BUILD)/venv from tools/requirements-plot.txt
+#   $(BUILD)/venv/bin/python tools/plot_lcm.py LOG --types $(BUILD)/lcm/py --out DIR
+.PHONY: lcm-py venv
+LCM_PY := $(BUILD)/lcm/py
+lcm-py: $(LCM_PY)/.stamp
+$(LCM_PY)/.stamp: $(LCM_TYPES)
+	@rm -rf $(LCM_PY) && mkdir -p $(LCM_PY)
+	lcm-gen -p --ppath $(LCM_PY) $(LCM_TYPES)
+	@touch $@
+lcm-tests: lcm-py
+venv:
+	@sh tools/venv.sh $(BUILD)/venv
+
 # ---- SocketCAN (issue 7) ----
 # The codec is src/cancodec.c (in libvpms, cross-compiled with the core).
 # port/socketcan/*.c (Linux port: runner + raw sockets) and tools/can/can_*.c

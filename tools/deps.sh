@@ -1,5 +1,6 @@
 #!/bin/sh
-# Install (as root) or name the Debian packages vpms needs. Used by make check/demo.
+# Install (as root) or name the Debian packages vpms needs, then make the pinned
+# plotting venv (tools/venv.sh). Used by make check/demo.
 # One list, so every target agrees on what "installed" means.
 set -eu
 PKGS="libcmocka-dev gcc-arm-none-eabi libnewlib-arm-none-eabi valgrind can-utils qemu-system-x86 busybox-static cpio xz-utils"
@@ -7,8 +8,9 @@ PKGS="libcmocka-dev gcc-arm-none-eabi libnewlib-arm-none-eabi valgrind can-utils
 # jchart2d for lcm-spy, glib for pkg-config --libs lcm, iproute2 + util-linux
 # (unshare) for the private-namespace UDP test, a JDK to build the type jar.
 PKGS="$PKGS liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev pkg-config iproute2 util-linux default-jdk-headless"
-# plotting for make demo (tools/plot_sim.py runs on Debian's /usr/bin/python3)
-PKGS="$PKGS python3-matplotlib python3-numpy"
+# plotting for make demo (tools/plot_sim.py runs on Debian's /usr/bin/python3);
+# python3-venv for the pinned venv of tools/plot_lcm.py (tools/venv.sh, below)
+PKGS="$PKGS python3-matplotlib python3-numpy python3-venv"
 
 missing=""
 for p in $PKGS; do
@@ -16,9 +18,9 @@ for p in $PKGS; do
         missing="$missing $p"
     fi
 done
-[ -z "$missing" ] && exit 0
-
-if [ "$(id -u)" -eq 0 ]; then
+if [ -z "$missing" ]; then
+    :
+elif [ "$(id -u)" -eq 0 ]; then
     echo "deps: installing:$missing"
     export DEBIAN_FRONTEND=noninteractive
     apt-get update -qq
@@ -30,3 +32,7 @@ else
     echo "deps: run as root:  apt-get install -y$missing" >&2
     exit 1
 fi
+
+# Pinned PyPI packages for tools/plot_lcm.py in ${BUILD:-build}/venv. Never
+# fails: offline it says so and the plot test skips.
+sh "$(dirname "$0")/venv.sh"

@@ -97,10 +97,12 @@ def bias_figure(d, kind, unit, title, out):
     plt.close(fig)
 
 
-def main(argv):
-    d = argv[1] if len(argv) > 1 else "out"
-    err = load(os.path.join(d, "errors.csv"))
-    est = load(os.path.join(d, "estimates.csv"))
+def plot_figures(err, est, d):
+    """Draws Figs. 2-5 into directory d; returns the paths written.
+
+    err, est: the columns of errors.csv and estimates.csv by name (a numpy
+    structured array from load(), or a dict of arrays: tools/plot_lcm.py).
+    """
     outs = []
     spec = [
         ("disp_err", "disp_sigma", "m", "Fig. 2: displacement error (total, eq. 8.2), IMU1 axes",
@@ -119,7 +121,14 @@ def main(argv):
     path = os.path.join(d, "fig5_gyro_bias.png")
     bias_figure(est, "gyro", "degph", "Fig. 5: IMU2 gyro systematic error", path)
     outs.append(path)
-    for p in outs:
+    return outs
+
+
+def main(argv):
+    d = argv[1] if len(argv) > 1 else "out"
+    err = load(os.path.join(d, "errors.csv"))
+    est = load(os.path.join(d, "estimates.csv"))
+    for p in plot_figures(err, est, d):
         print("plot_sim: wrote %s" % p)
     return 0
 

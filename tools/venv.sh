@@ -4,7 +4,8 @@
 # tools/requirements-plot.txt from PyPI (binary wheels only, --no-deps, then
 # `pip check`: the file is the whole closure).
 #
-#   sh tools/venv.sh [DIR]     default DIR: ${BUILD:-build}/venv
+#   sh tools/venv.sh [DIR]          default DIR: ${BUILD:-build}/venv
+#   sh tools/venv.sh --check [DIR]  exit 0 iff DIR is up to date (changes nothing)
 #
 # Called at the end of tools/deps.sh (make deps / check / demo) and by
 # `make venv`. Idempotent: DIR/.vpms-pins records the interpreter version and
@@ -14,6 +15,8 @@
 # PyPI unreachable) it says what is missing and exits 0, and the plot test
 # (test/lcm/plot_lcm.sh) skips loudly. The pip log is kept in DIR.log.
 set -u
+CHECK=0
+[ "${1:-}" = --check ] && { CHECK=1; shift; }
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 REQ=$ROOT/tools/requirements-plot.txt
 PY=/usr/bin/python3
@@ -24,12 +27,14 @@ LOG=$VENV.log
 warn() { echo "venv: WARNING: $*" >&2; }
 
 if [ ! -x "$PY" ]; then
+    [ $CHECK -eq 1 ] && exit 1
     warn "$PY not found (Debian package python3); no plotting venv, tools/plot_lcm.py unavailable"
     exit 0
 fi
 want=$(printf 'python %s\n' "$("$PY" -c 'import sys; print(sys.version.split()[0])')"; cat "$REQ")
 up_to_date() { [ -x "$VENV/bin/python" ] && [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want" ]; }
 up_to_date && exit 0
+[ $CHECK -eq 1 ] && exit 1
 
 mkdir -p "$(dirname "$VENV")" || { warn "cannot create $(dirname "$VENV")"; exit 0; }
 # Two builds sharing DIR (parallel make check) must not install into it at once.
@@ -51,6 +56,7 @@ if ! "$VENV/bin/python" -m pip install --disable-pip-version-check --no-input \
         --timeout 20 --retries 2 --only-binary=:all: --no-deps -r "$REQ" >> "$LOG" 2>&1; then
     warn "could not install the pinned packages of tools/requirements-plot.txt from PyPI (offline or unreachable?); tools/plot_lcm.py unavailable, its test will skip. Last lines of $LOG:"
     tail -n 4 "$LOG" | sed 's/^/venv:   /' >&2
+    rm -rf "$VENV"
     exit 0
 fi
 if ! "$VENV/bin/python" -m pip check >> "$LOG" 2>&1; then

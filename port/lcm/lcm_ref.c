@@ -4,25 +4,6 @@
 #include <math.h>
 #include <string.h>
 
-vpms_status_t vlcm_scenario_setup(sim_scenario_t *sc, const sim_preset_t *preset, uint64_t seed,
-                                  double hp_corner_hz, vpms_correction_t correction,
-                                  vpms_config_t *cfg, vpms_t *sys)
-{
-    if (sc == NULL || preset == NULL || cfg == NULL || sys == NULL) {
-        return VPMS_E_NULL;
-    }
-    vpms_status_t st = sim_scenario_init(sc, preset, seed, hp_corner_hz, (double)preset->imu_rate_hz);
-    if (st != VPMS_OK) {
-        return st;
-    }
-    sim_scenario_config(sc, correction, cfg);
-    cfg->hp_corner_hz = hp_corner_hz;
-    if (vpms_config_validate(cfg, NULL) != VPMS_OK) {
-        return VPMS_E_CONFIG;
-    }
-    return vpms_init(sys, cfg, &sc->nav_init[VPMS_IMU1], &sc->nav_init[VPMS_IMU2]);
-}
-
 int64_t vlcm_n_ticks(const sim_preset_t *preset, double duration_s)
 {
     return (int64_t)llround(duration_s * (double)preset->imu_rate_hz);
@@ -39,7 +20,7 @@ vpms_status_t vlcm_ref_init(vlcm_ref_t *r, const sim_preset_t *preset, uint64_t 
     }
     memset(r, 0, sizeof *r);
     vpms_status_t st =
-        vlcm_scenario_setup(&r->sc, preset, seed, hp_corner_hz, correction, &r->cfg, &r->sys);
+        sim_scenario_setup(&r->sc, preset, seed, hp_corner_hz, correction, &r->cfg, &r->sys);
     if (st != VPMS_OK) {
         return st;
     }

@@ -3,9 +3,7 @@
  * @brief The scenario set-up shared by the LCM tools and the offline
  *        reference run they are compared with (no LCM here).
  *
- * vlcm_scenario_setup is the set-up of tools/sim/run.c (sim_run) for one run:
- * the scenario with the high-pass at the tick rate, sim_scenario_config, the
- * corner, validation, vpms_init with the scenario's alignment. vlcm_ref_* is
+ * The set-up is sim_scenario_setup (tools/sim/scenario.h). vlcm_ref_* is
  * sim_run's tick loop without the statistics: ticks k = 0 .. n_ticks with
  * n_ticks = llround(duration_s * imu_rate_hz), sensors up to n_ticks * P.
  */
@@ -22,15 +20,6 @@
 extern "C" {
 #endif
 
-/**
- * Build the scenario for (preset, seed), fill cfg and initialise sys.
- * @return VPMS_OK; VPMS_E_NULL; VPMS_E_CONFIG (configuration rejected);
- *         the status of sim_scenario_init or vpms_init.
- */
-vpms_status_t vlcm_scenario_setup(sim_scenario_t *sc, const sim_preset_t *preset, uint64_t seed,
-                                  double hp_corner_hz, vpms_correction_t correction,
-                                  vpms_config_t *cfg, vpms_t *sys);
-
 /** Number of the last tick of a run of duration_s (ticks 0..n run). */
 int64_t vlcm_n_ticks(const sim_preset_t *preset, double duration_s);
 
@@ -43,7 +32,7 @@ typedef struct {
     int64_t period_us, n_ticks, k;
 } vlcm_ref_t;
 
-/** Start an offline run (the reference). @return as vlcm_scenario_setup. */
+/** Start an offline run (the reference). @return as sim_scenario_setup. */
 vpms_status_t vlcm_ref_init(vlcm_ref_t *r, const sim_preset_t *preset, uint64_t seed,
                             double duration_s, double hp_corner_hz, vpms_correction_t correction);
 

@@ -49,7 +49,7 @@ static void rig_open(rig_t *r, const char *url, int with_stream)
 {
     r->lcm = lcm_create(url);
     assert_non_null(r->lcm);
-    assert_int_equal(vlcm_scenario_setup(&g_sc, &sim_preset_paper, SEED, 0.1, VPMS_CLOSED_LOOP,
+    assert_int_equal(sim_scenario_setup(&g_sc, &sim_preset_paper, SEED, 0.1, VPMS_CLOSED_LOOP,
                                          &r->cfg, &g_sys),
                      VPMS_OK);
     vlcm_channels_t ch;

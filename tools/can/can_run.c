@@ -51,14 +51,8 @@ static vpms_status_t setup(const can_run_opts_t *o, vpms_config_t *cfg, int64_t 
     if (p->imu_rate_hz == 0u || 1000000u % p->imu_rate_hz != 0u) {
         return VPMS_E_CONFIG;
     }
-    vpms_status_t st = sim_scenario_init(&g_sc, p, o->seed, 0.1, (double)p->imu_rate_hz);
-    if (st != VPMS_OK) {
-        return st;
-    }
-    sim_scenario_config(&g_sc, VPMS_CLOSED_LOOP, cfg);
-    cfg->hp_corner_hz = 0.1;
     *n_ticks = (int64_t)llround(o->duration_s * (double)p->imu_rate_hz);
-    return vpms_init(&g_sys, cfg, &g_sc.nav_init[VPMS_IMU1], &g_sc.nav_init[VPMS_IMU2]);
+    return sim_scenario_setup(&g_sc, p, o->seed, 0.1, VPMS_CLOSED_LOOP, cfg, &g_sys);
 }
 
 static void finish(can_run_result_t *res, const vpms_output_t *out)

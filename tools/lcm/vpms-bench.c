@@ -247,7 +247,7 @@ int main(int argc, char **argv)
     }
 
     vpms_config_t cfg;
-    vpms_status_t st = vlcm_scenario_setup(&g_sc, preset, seed, hp_corner, correction, &cfg, &g_sys);
+    vpms_status_t st = sim_scenario_setup(&g_sc, preset, seed, hp_corner, correction, &cfg, &g_sys);
     if (st != VPMS_OK) {
         fprintf(stderr, "vpms-bench: set-up failed: %s\n", vpms_status_str(st));
         return 1;

@@ -127,18 +127,9 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
 
     for (unsigned run = 0; run < rc->runs; ++run) {
         const uint64_t seed = sim_run_seed(rc->seed, run);
-        vpms_status_t st = sim_scenario_init(&g_sc, p, seed, rc->hp_corner_hz,
-                                             (double)p->imu_rate_hz);
-        if (st != VPMS_OK) {
-            return st;
-        }
         vpms_config_t cfg;
-        sim_scenario_config(&g_sc, rc->correction, &cfg);
-        cfg.hp_corner_hz = rc->hp_corner_hz;
-        if (vpms_config_validate(&cfg, NULL) != VPMS_OK) {
-            return VPMS_E_CONFIG;
-        }
-        st = vpms_init(&g_sys, &cfg, &g_sc.nav_init[VPMS_IMU1], &g_sc.nav_init[VPMS_IMU2]);
+        vpms_status_t st = sim_scenario_setup(&g_sc, p, seed, rc->hp_corner_hz, rc->correction,
+                                              &cfg, &g_sys);
         if (st != VPMS_OK) {
             return st;
         }

@@ -201,6 +201,25 @@ const sim_preset_t *sim_preset_find(const char *name)
     return NULL;
 }
 
+vpms_status_t sim_scenario_setup(sim_scenario_t *sc, const sim_preset_t *preset, uint64_t seed,
+                                 double hp_corner_hz, vpms_correction_t correction,
+                                 vpms_config_t *cfg, vpms_t *sys)
+{
+    if (sc == NULL || preset == NULL || cfg == NULL || sys == NULL) {
+        return VPMS_E_NULL;
+    }
+    vpms_status_t st = sim_scenario_init(sc, preset, seed, hp_corner_hz, (double)preset->imu_rate_hz);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    sim_scenario_config(sc, correction, cfg);
+    cfg->hp_corner_hz = hp_corner_hz;
+    if (vpms_config_validate(cfg, NULL) != VPMS_OK) {
+        return VPMS_E_CONFIG;
+    }
+    return vpms_init(sys, cfg, &sc->nav_init[VPMS_IMU1], &sc->nav_init[VPMS_IMU2]);
+}
+
 uint64_t sim_run_seed(uint64_t seed, unsigned run)
 {
     return seed + (uint64_t)run;

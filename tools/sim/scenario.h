@@ -182,6 +182,18 @@ vpms_status_t sim_truth_tick(sim_scenario_t *sc, int64_t t_us, sim_truth_t *tr);
 /** Truth without touching the high-pass (dyn_disp_body1_m set to 0). */
 vpms_status_t sim_truth_eval(sim_scenario_t *sc, int64_t t_us, sim_truth_t *tr);
 
+/**
+ * One run's set-up, as every driver (sim_run, the LCM and CAN tools and their
+ * offline references) does it: sim_scenario_init with the high-pass at the
+ * tick rate, sim_scenario_config, the corner, validation, vpms_init with the
+ * scenario's alignment.
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_CONFIG (configuration rejected);
+ *         the status of sim_scenario_init or vpms_init.
+ */
+vpms_status_t sim_scenario_setup(sim_scenario_t *sc, const sim_preset_t *preset, uint64_t seed,
+                                 double hp_corner_hz, vpms_correction_t correction,
+                                 vpms_config_t *cfg, vpms_t *sys);
+
 /** Stream seed for run `run` of a Monte Carlo started at `seed` (seed + run). */
 uint64_t sim_run_seed(uint64_t seed, unsigned run);
 
