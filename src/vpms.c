@@ -120,22 +120,35 @@ static double filter_step_s(const struct vpms_sys *s)
     return (double)s->cfg.filter_divisor / (double)s->cfg.imu_rate_hz;
 }
 
-/* Covariance block P[idx][idx] of the first states from U-D (telemetry). */
-static void cov_block(const vpms_ud_t *f, const int *idx, int m, double out[9][9])
+/* Covariance block P[idx][idx] from U-D without forming P (telemetry):
+ * P_block = sum_k D_k u_k u_k^T with u_k = (U(idx_a, k))_a, U_kk = 1 and
+ * U(i, k) = 0 for k < i. idx ascending, so the nonzero part of u_k is a
+ * prefix. Cost below n m (m + 1) / 2 multiply-adds, m <= COV_BLK. */
+#define COV_BLK 15
+static void cov_block(const vpms_ud_t *f, const int *idx, int m, double out[COV_BLK][COV_BLK])
 {
-    for (int a = 0; a < m; ++a) {
-        for (int b = a; b < m; ++b) {
-            size_t i = (size_t)idx[a], j = (size_t)idx[b];
-            size_t lo = (i > j) ? i : j;
-            double sum = 0.0;
-            /* P_ij = sum_{k >= max(i,j)} U_ik D_k U_jk, U_kk = 1 */
-            for (size_t k = lo; k < f->n; ++k) {
-                double uik = (k == i) ? 1.0 : f->ud[VPMS_UD_IDX(i, k)];
-                double ujk = (k == j) ? 1.0 : f->ud[VPMS_UD_IDX(j, k)];
-                sum += uik * ujk * f->ud[VPMS_UD_IDX(k, k)];
+    memset(out, 0, sizeof(double) * COV_BLK * COV_BLK);
+    int active = 0;
+    for (size_t k = 0; k < f->n; ++k) {
+        double u[COV_BLK];
+        const double d = f->ud[VPMS_UD_IDX(k, k)];
+        while (active < m && (size_t)idx[active] <= k) {
+            ++active;
+        }
+        for (int a = 0; a < active; ++a) {
+            const size_t i = (size_t)idx[a];
+            u[a] = (i < k) ? f->ud[VPMS_UD_IDX(i, k)] : 1.0;
+        }
+        for (int a = 0; a < active; ++a) {
+            const double du = d * u[a];
+            for (int b = a; b < active; ++b) {
+                out[a][b] += du * u[b];
             }
-            out[a][b] = sum;
-            out[b][a] = sum;
+        }
+    }
+    for (int a = 0; a < m; ++a) {
+        for (int b = 0; b < a; ++b) {
+            out[a][b] = out[b][a];
         }
     }
 }
@@ -815,25 +828,32 @@ static void base_of(const struct vpms_sys *s, int64_t t_us, nav_t *nv)
     vpms_v3_copy(s->ns.u_ecef_mps, nv->u);
 }
 
-/* Output covariances from both filters (treated as independent). */
+/* Output covariances from both filters (treated as independent): one 15-state
+ * block per filter (theta, dU, dR, accelerometer systematic and Markov). */
 static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *t)
 {
-    /* d = A1^T (R2 - R1): dd = A1^T (dR2 - dR1 - [D x] theta1), D = R2 - R1;
-     * v likewise with U. Blocks: theta(0-2), dU(3-5), dR(6-8). */
-    static const int nav_idx[9] = {0, 1, 2, 3, 4, 5, 6, 7, 8};
-    double p1[9][9], p2[9][9];
-    cov_block(&s->filt[VPMS_IMU2].ud, nav_idx, 9, p2);
-    if (s->cfg.use_imu1) {
-        cov_block(&s->filt[VPMS_IMU1].ud, nav_idx, 9, p1);
-    } else {
-        memset(p1, 0, sizeof p1);
+    double p[VPMS_N_IMU][COV_BLK][COV_BLK];
+    memset(p, 0, sizeof p);
+    for (int w = 0; w < VPMS_N_IMU; ++w) {
+        if (w == VPMS_IMU1 && !s->cfg.use_imu1) {
+            continue;
+        }
+        const int sys = (w == VPMS_IMU1) ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
+        const int stoc = (w == VPMS_IMU1) ? VPMS_EM1_ACC_STOC : VPMS_EM2_ACC_STOC;
+        /* ascending internal indices (cov_block): the Markov states precede
+         * the constants */
+        const int idx[COV_BLK] = {0, 1, 2, 3, 4, 5, 6, 7, 8,
+                                  stoc, stoc + 1, stoc + 2, sys, sys + 1, sys + 2};
+        cov_block(&s->filt[w].ud, idx, COV_BLK, p[w]);
     }
+    /* d = A1^T (R2 - R1): dd = A1^T (dR2 - dR1 - [D x] theta1), D = R2 - R1
+     * (A1_C^T = A1^T (E + K_theta1)); v likewise with U. J (6x9) in ECS over
+     * the first 9 states of each filter, then rotated into body1. */
     double dpos[3], dvel[3], kd[3][3], kv[3][3];
     vpms_v3_sub(t->r, b->r, dpos);
     vpms_v3_sub(t->u, b->u, dvel);
     vpms_m3_skew(dpos, kd);
     vpms_m3_skew(dvel, kv);
-    /* J (6x9) in ECS for each filter, then rotate by A1^T. */
     double j1[6][9], j2[6][9];
     memset(j1, 0, sizeof j1);
     memset(j2, 0, sizeof j2);
@@ -847,14 +867,23 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
             j1[3 + r][c] = -kv[r][c];
         }
     }
-    double cov_e[6][6];
+    double cov_e[6][6], jp1[6][9], jp2[6][9];
+    for (int a = 0; a < 6; ++a) {
+        for (int j = 0; j < 9; ++j) {
+            double s1 = 0.0, s2 = 0.0;
+            for (int i = 0; i < 9; ++i) {
+                s1 += j1[a][i] * p[VPMS_IMU1][i][j];
+                s2 += j2[a][i] * p[VPMS_IMU2][i][j];
+            }
+            jp1[a][j] = s1;
+            jp2[a][j] = s2;
+        }
+    }
     for (int a = 0; a < 6; ++a) {
         for (int bb = 0; bb < 6; ++bb) {
             double sum = 0.0;
-            for (int i = 0; i < 9; ++i) {
-                for (int j = 0; j < 9; ++j) {
-                    sum += j1[a][i] * p1[i][j] * j1[bb][j] + j2[a][i] * p2[i][j] * j2[bb][j];
-                }
+            for (int j = 0; j < 9; ++j) {
+                sum += jp1[a][j] * j1[bb][j] + jp2[a][j] * j2[bb][j];
             }
             cov_e[a][bb] = sum;
         }
@@ -865,15 +894,14 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
             double sum = 0.0;
             for (int i = 0; i < 3; ++i) {
                 for (int j = 0; j < 3; ++j) {
-                    sum += b->a[i + 0][a % 3] * cov_e[(a / 3) * 3 + i][(bb / 3) * 3 + j] *
-                           b->a[j][bb % 3];
+                    sum += b->a[i][a % 3] * cov_e[(a / 3) * 3 + i][(bb / 3) * 3 + j] * b->a[j][bb % 3];
                 }
             }
             s->dispvel_cov[a][bb] = sum;
         }
     }
-    /* acceleration: dU' = A dn + [f x] theta for each IMU (accel sys + Markov,
-     * tilt), rotated into body1; the diagonal only. */
+    /* acceleration: dU' = A dn + [f x] theta per IMU (accelerometer
+     * systematic + Markov, tilt), rotated into body1; the diagonal only. */
     for (int k = 0; k < 3; ++k) {
         s->acc_var[k] = 0.0;
     }
@@ -881,38 +909,31 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
         if (w == VPMS_IMU1 && !s->cfg.use_imu1) {
             continue;
         }
-        const filt_t *f = &s->filt[w];
-        int sys = (w == VPMS_IMU1) ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
-        int stoc = (w == VPMS_IMU1) ? VPMS_EM1_ACC_STOC : VPMS_EM2_ACC_STOC;
-        int idx[9] = {0, 1, 2, sys, sys + 1, sys + 2, stoc, stoc + 1, stoc + 2};
-        double p[9][9];
-        cov_block(&f->ud, idx, 9, p);
         const vpms_mech_t *m = &s->mech[w];
-        double fe[3], kf[3][3];
+        double fe[3], kf[3][3], jj[3][COV_BLK], jb[3][COV_BLK];
         vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, fe);
         vpms_m3_skew(fe, kf);
-        /* J (3x9) in ECS: [-[f x]... sign irrelevant for variance] */
-        double jj[3][9];
-        for (int r = 0; r < 3; ++r) {
+        memset(jj, 0, sizeof jj);
+        for (int r = 0; r < 3; ++r) { /* columns: theta, (dU, dR: 0), Markov, systematic */
             for (int c = 0; c < 3; ++c) {
                 jj[r][c] = kf[r][c];
-                jj[r][3 + c] = m->a_body_to_ecef[r][c];
-                jj[r][6 + c] = m->a_body_to_ecef[r][c];
+                jj[r][9 + c] = m->a_body_to_ecef[r][c];
+                jj[r][12 + c] = m->a_body_to_ecef[r][c];
             }
         }
-        /* body1 rows: A1^T J */
-        double jb[3][9];
         for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 9; ++c) {
+            for (int c = 0; c < COV_BLK; ++c) {
                 jb[r][c] = b->a[0][r] * jj[0][c] + b->a[1][r] * jj[1][c] + b->a[2][r] * jj[2][c];
             }
         }
         for (int r = 0; r < 3; ++r) {
             double sum = 0.0;
-            for (int i = 0; i < 9; ++i) {
-                for (int j = 0; j < 9; ++j) {
-                    sum += jb[r][i] * p[i][j] * jb[r][j];
+            for (int i = 0; i < COV_BLK; ++i) {
+                double pj = 0.0;
+                for (int j = 0; j < COV_BLK; ++j) {
+                    pj += p[w][i][j] * jb[r][j];
                 }
+                sum += jb[r][i] * pj;
             }
             s->acc_var[r] += sum;
         }

@@ -27,12 +27,17 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
+# tools/lcm/ (C sources) would pass for a namespace package "lcm" when the real
+# one is missing: import lcm with this directory off the path.
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != HERE]
 try:
     import lcm
-except ImportError:
-    sys.exit("plot_lcm: no 'lcm' module: run with the venv's python "
+    lcm.EventLog
+except (ImportError, AttributeError):
+    sys.exit("plot_lcm: no LCM Python module: run with the venv's python "
              "(build/venv/bin/python, made by make deps / make venv)")
 
+sys.dont_write_bytecode = True     # no tools/__pycache__ in the work tree
 sys.path.insert(0, HERE)
 import numpy as np  # noqa: E402
 import plot_sim  # noqa: E402  (sets the Agg backend)

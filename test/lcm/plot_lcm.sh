@@ -6,7 +6,7 @@
 #     and health and vpms-sim --lcm's truth for a 3 s paper run at 1x.
 #  2. plot_lcm.py LOG --csv: outputs/errors/estimates.csv agree with
 #     vpms-log2csv's for the same log: same header, same rows, every number
-#     equal to the printed precision (9 significant digits); message counts
+#     within one unit of its 9th significant digit (%.9g); message counts
 #     equal (the port's default channel names were found).
 #  3. Figs. 2-5: five PNGs of 990x880 px, not blank (> 20 kB each), and
 #     byte-identical to tools/plot_sim.py's from vpms-log2csv's CSVs (same
@@ -99,13 +99,16 @@ for name in ("outputs", "errors", "estimates"):
             x, y = float(x), float(y)
             if math.isnan(x) and math.isnan(y):
                 continue
-            d = abs(x - y) / max(abs(x), abs(y), 1e-300)
-            worst = max(worst, d)
-    # 9 significant digits: two roundings of the same double differ < 1e-8
-    if worst > 1e-8:
-        print("%s.csv: numbers differ, worst relative %.3g" % (name, worst)); bad += 1
+            m = max(abs(x), abs(y))
+            if m == 0.0:
+                continue
+            # in units of the 9th significant digit (%.9g): nearby doubles
+            # may round one unit apart, no more
+            worst = max(worst, abs(x - y) / 10.0 ** (math.floor(math.log10(m)) - 8))
+    if worst > 1.0 + 1e-6:
+        print("%s.csv: numbers differ, worst by %.3g units of the 9th digit" % (name, worst)); bad += 1
     else:
-        print("%s.csv %d rows x %d cols, worst relative difference %.3g%s"
+        print("%s.csv %d rows x %d cols, worst difference %.3g units of the 9th digit%s"
               % (name, len(a) - 1, len(a[0].split(",")), worst,
                  ", byte-identical" if a == b else ""))
 sys.exit(1 if bad else 0)
