@@ -54,19 +54,28 @@ sleep 0.5
 echo "stream_rc \$?" >> "$W/stream.out"
 wait \$BENCH
 echo \$? > "$W/bench.rc"
-# phase 2: a recording with upstream lcm-logger, at a pace it keeps up with
-# (lcm-logger 1.3.1 keeps LCM's default 30-message subscription queue)
-lcm-logger -q -f --flush-interval=60000 --lcm-url="\$URL" "$W/run.lcmlog" &
-LOGGER=\$!
-"$B/vpms-bench" --lcm-url "\$URL" --duration $LDUR --seed $SEED --quiet > /dev/null 2>&1 &
-BENCH=\$!
-sleep 0.5
-"$B/vpms-sim" --lcm "\$URL" --speed $LSPEED --duration $LDUR --seed $SEED --quiet \
-    > "$W/stream2.out" 2>&1
-wait \$BENCH
-sleep 0.3
-kill -INT \$LOGGER
-wait \$LOGGER
+# phase 2: a recording with upstream lcm-logger, at a pace it keeps up with.
+# lcm-logger 1.3.1 keeps LCM's default 30-message subscription queue and now
+# and then drops a message under load (upstream, not ours): a recording that
+# lost any is made again, at most 3 times, and the attempts are reported.
+for attempt in 1 2 3; do
+    rm -f "$W/run.lcmlog"
+    lcm-logger -q -f --flush-interval=60000 --lcm-url="\$URL" "$W/run.lcmlog" &
+    LOGGER=\$!
+    "$B/vpms-bench" --lcm-url "\$URL" --duration $LDUR --seed $SEED --quiet > /dev/null 2>&1 &
+    BENCH=\$!
+    sleep 0.5
+    "$B/vpms-sim" --lcm "\$URL" --speed $LSPEED --duration $LDUR --seed $SEED --quiet \
+        > "$W/stream2.out" 2>&1
+    wait \$BENCH
+    sleep 0.3
+    kill -INT \$LOGGER
+    wait \$LOGGER
+    echo \$attempt > "$W/attempts"
+    "$B/vpms-log2csv" "$W/run.lcmlog" --out "$W/probe" > "$W/probe.out" 2>&1
+    grep -q "^vpms-log2csv: $((LDUR * 1000 + 1)) outputs, $((LDUR * 100 + 1)) health, $((LDUR * 1000 + 1)) truth" \
+        "$W/probe.out" && break
+done
 exit 0
 INNER
 $NS sh "$W/inner.sh"
@@ -110,7 +119,7 @@ for s in imu1 imu2 ds ns; do
     [ "$(get "${s}_received" "$W/replay1.stats")" = "$(get "sent_$s" "$W/stream2.out")" ] || lost="$lost $s"
 done
 if [ $r1 -eq 0 ] && [ -z "$lost" ]; then
-    ok "the replay equals the offline run bit for bit ($(get ticks "$W/replay1.stats") ticks; log complete)"
+    ok "the replay equals the offline run bit for bit ($(get ticks "$W/replay1.stats") ticks; log complete, recording attempt $(cat "$W/attempts"))"
 else
     bad "replay vs offline: rc $r1, channels short in the log:${lost:- none}"; cat "$W/replay1.out"
 fi
