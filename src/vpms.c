@@ -58,6 +58,8 @@ typedef struct {
     vpms_ud_t ud;
     double ud_store[VPMS_UD_PACKED_LEN(N_MAX)];
     double dx[N_MAX];          /* open loop: the state estimate (internal order) */
+    double nav_dx[VPMS_EM_NA]; /* open loop: theta, dU, dR of dx carried tick by tick */
+    double last_dr[3];         /* closed loop: the last position correction fed back */
     double innov[3], nis[3];
     int bad;                   /* covariance failed its check: updates stopped */
 } filt_t;
@@ -553,6 +555,7 @@ static vpms_status_t feedback(struct vpms_sys *s, int which, double dx[N_MAX])
     filt_t *f = &s->filt[which];
     vpms_status_t st = vpms_mech_correct(&s->mech[which], &dx[VPMS_EM_THETA], &dx[VPMS_EM_DU],
                                          &dx[VPMS_EM_DR]);
+    vpms_v3_copy(&dx[VPMS_EM_DR], f->last_dr);
     if (st == VPMS_OK) {
         st = vpms_em_apply_correction(&f->est, dx);
     }
@@ -753,6 +756,48 @@ static void filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, 
     }
 }
 
+/*
+ * Open loop: the navigation part of the estimate, carried from the last Kalman
+ * epoch to the current tick by eq. 5.1 (Euler, one IMU tick): the
+ * uncorrected mechanisation drifts by metres per second within minutes, and
+ * an estimate held for a whole filter step would leave a 100 Hz sawtooth in
+ * the corrected outputs.
+ */
+static void propagate_nav_dx(struct vpms_sys *s, int which)
+{
+    filt_t *f = &s->filt[which];
+    const vpms_mech_t *m = &s->mech[which];
+    const int i1 = (which == VPMS_IMU1);
+    const int gs = i1 ? VPMS_EM1_GYRO_SYS : VPMS_EM2_GYRO_SYS;
+    const int gm = i1 ? VPMS_EM1_GYRO_STOC : VPMS_EM2_GYRO_STOC;
+    const int as = i1 ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
+    const int am = i1 ? VPMS_EM1_ACC_STOC : VPMS_EM2_ACC_STOC;
+    const double T = m->dt_s;
+    double *th = &f->nav_dx[VPMS_EM_THETA], *du = &f->nav_dx[VPMS_EM_DU], *dr = &f->nav_dx[VPMS_EM_DR];
+    double u[3], dw[3], dn[3], adw[3], adn[3], f_e[3], c1[3], c2[3], c3[3], ir[3];
+    vpms_geo_earth_rate_ecef(u);
+    for (int k = 0; k < 3; ++k) {
+        dw[k] = f->dx[gs + k] + f->dx[gm + k];
+        dn[k] = f->dx[as + k] + f->dx[am + k];
+    }
+    vpms_m3_mul_v(CM3(m->a_body_to_ecef), dw, adw);
+    vpms_m3_mul_v(CM3(m->a_body_to_ecef), dn, adn);
+    vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, f_e);
+    vpms_v3_cross(u, th, c1);   /* u x theta */
+    vpms_v3_cross(u, du, c2);   /* u x dU */
+    vpms_v3_cross(f_e, th, c3); /* [f x] theta */
+    const double rn = vpms_v3_norm(m->r_ecef);
+    const double w02 = VPMS_WGS84_GM / (rn * rn * rn);
+    vpms_v3_scale(m->r_ecef, 1.0 / rn, ir);
+    const double dr_r = vpms_v3_dot(dr, ir);
+    for (int k = 0; k < 3; ++k) {
+        const double grad = -w02 * (dr[k] - 3.0 * dr_r * ir[k]);
+        dr[k] += T * du[k];
+        du[k] += T * (-2.0 * c2[k] + adn[k] + c3[k] + grad);
+        th[k] += T * (-c1[k] - adw[k]);
+    }
+}
+
 /* ---- outputs ----------------------------------------------------------------- */
 
 /* Navigation solution of one IMU as corrected: closed loop it is the
@@ -773,7 +818,8 @@ static void nav_of(const struct vpms_sys *s, int which, nav_t *nv)
         return;
     }
     const double *dx = s->filt[which].dx;
-    const double *th = &dx[VPMS_EM_THETA];
+    const double *nav = s->filt[which].nav_dx;
+    const double *th = &nav[VPMS_EM_THETA];
     double k[3][3], ea[3][3];
     vpms_m3_skew(th, k);
     vpms_m3_mul(CM3(k), CM3(m->a_body_to_ecef), ea);
@@ -781,14 +827,14 @@ static void nav_of(const struct vpms_sys *s, int which, nav_t *nv)
         for (int j = 0; j < 3; ++j) {
             nv->a[i][j] += ea[i][j];            /* A-hat = (E + K_theta) A_C */
         }
-        nv->r[i] -= dx[VPMS_EM_DR + i];
-        nv->u[i] -= dx[VPMS_EM_DU + i];
+        nv->r[i] -= nav[VPMS_EM_DR + i];
+        nv->u[i] -= nav[VPMS_EM_DU + i];
     }
     /* dU-hat' = dU_C' - d(dU)/dt, the dU row of eq. 5.1 at the estimate
      * (accelerometer and gravity-gradient parts; the Coriolis and tilt terms). */
     double u_e[3], c[3], f_e[3], tf[3];
     vpms_geo_earth_rate_ecef(u_e);
-    vpms_v3_cross(u_e, &dx[VPMS_EM_DU], c);
+    vpms_v3_cross(u_e, &nav[VPMS_EM_DU], c);
     vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, f_e);
     vpms_v3_cross(th, f_e, tf);
     int acc_sys = (which == VPMS_IMU1) ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
@@ -802,9 +848,9 @@ static void nav_of(const struct vpms_sys *s, int which, nav_t *nv)
     double w02 = VPMS_WGS84_GM / (rn * rn * rn);
     double ir[3], dr_dot = 0.0;
     vpms_v3_scale(m->r_ecef, 1.0 / rn, ir);
-    dr_dot = vpms_v3_dot(&dx[VPMS_EM_DR], ir);
+    dr_dot = vpms_v3_dot(&nav[VPMS_EM_DR], ir);
     for (int i = 0; i < 3; ++i) {
-        double grad = -w02 * (dx[VPMS_EM_DR + i] - 3.0 * dr_dot * ir[i]);
+        double grad = -w02 * (nav[VPMS_EM_DR + i] - 3.0 * dr_dot * ir[i]);
         nv->du[i] += 2.0 * c[i] - adn[i] + tf[i] - grad;
     }
 }
@@ -983,6 +1029,7 @@ static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_
         rep->vel_sigma_mps[k] = sqrt(d[VPMS_EM_DU + k]);
         rep->pos_sigma_m[k] = sqrt(d[VPMS_EM_DR + k]);
         rep->innovation_m[k] = f->innov[k];
+        rep->ins_pos_err_m[k] = open ? f->nav_dx[VPMS_EM_DR + k] : f->last_dr[k];
         rep->nis[k] = f->nis[k];
     }
 }
@@ -1024,9 +1071,13 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out)
     ns_for_tick(s, t_us);
 
     int updated = 0;
+    const int open = (s->cfg.correction == VPMS_OPEN_LOOP);
     if (k % s->cfg.filter_divisor == 0u) {
         filter_epoch(s, t_us, k > 0u, &worst);
         updated = 1;
+        for (int i = 0; i < VPMS_N_IMU && open; ++i) {
+            memcpy(s->filt[i].nav_dx, s->filt[i].dx, sizeof s->filt[i].nav_dx);
+        }
         for (int i = 0; i < VPMS_N_IMU; ++i) {
             size_t bad_index = 0;
             if ((i == VPMS_IMU2 || s->cfg.use_imu1) && !s->filt[i].bad &&
@@ -1039,6 +1090,13 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out)
         }
     }
 
+    if (open && !updated) {
+        for (int i = 0; i < VPMS_N_IMU; ++i) {
+            if (i == VPMS_IMU2 || s->cfg.use_imu1) {
+                propagate_nav_dx(s, i);
+            }
+        }
+    }
     nav_t b, t;
     base_of(s, t_us, &b);
     nav_of(s, VPMS_IMU2, &t);

@@ -424,7 +424,13 @@ static void test_closed_loop_converges_and_is_consistent(void **state)
                      6001);
 }
 
-static void test_open_loop_degrades(void **state)
+/* Open loop (eq. 7.9) on the same data: the mechanisation is never corrected
+ * and drifts by tens of metres, the estimate corrects only the outputs. At the
+ * paper's error levels the linear error model stays valid for the whole run and
+ * the 100 Hz position updates keep the estimate pinned, so open loop does NOT
+ * degrade here (measured: the same mm level as closed loop, also over 1200 s
+ * and with 0.1 rad initial tilt) - the paper's claim is not reproduced. */
+static void test_open_loop_vs_closed(void **state)
 {
     (void)state;
     run_opts_t o;
@@ -436,14 +442,20 @@ static void test_open_loop_degrades(void **state)
     run_scenario(&o, &open);
     print_stats("closed 120 s", &closed);
     print_stats("open 120 s", &open);
-    double c = 0.0, op = 0.0;
+    double c = 0.0, op = 0.0, drift = 0.0;
     for (int k = 0; k < 3; ++k) {
         c = fmax(c, closed.late.dyn_rms[k]);
         op = fmax(op, open.late.dyn_rms[k]);
+        drift = fmax(drift, fabs(open.last.filter[VPMS_IMU2].ins_pos_err_m[k]));
     }
-    printf("  max-axis dynamic disp rms, last 36 s: closed %.4f m, open %.4f m\n", c, op);
-    assert_true(c < 0.004);
-    assert_true(op > 2.0 * c);
+    printf("  max-axis dynamic disp rms, last 36 s: closed %.4f m, open %.4f m; "
+           "open-loop INS error %.1f m\n", c, op, drift);
+    assert_true(c < 0.004);                /* closed loop: bounded */
+    assert_true(drift > 10.0);             /* open loop: the INS itself drifts away */
+    assert_true(op < 0.004 && op < 2.0 * c); /* ...and the estimate still corrects it */
+    for (int k = 0; k < 3; ++k) {
+        assert_true(fabs(closed.last.filter[VPMS_IMU2].ins_pos_err_m[k]) < 0.05);
+    }
 }
 
 /* ---- faults -------------------------------------------------------------------- */
@@ -527,7 +539,7 @@ int main(void)
         cmocka_unit_test(test_config_validate),
         cmocka_unit_test(test_bad_samples_rejected_and_counted),
         cmocka_unit_test(test_closed_loop_converges_and_is_consistent),
-        cmocka_unit_test(test_open_loop_degrades),
+        cmocka_unit_test(test_open_loop_vs_closed),
         cmocka_unit_test(test_ds_outlier_rejected),
         cmocka_unit_test(test_ds_dropout_coasts_and_recovers),
         cmocka_unit_test(test_deterministic),

@@ -204,6 +204,9 @@ typedef struct {
     double innovation_m[3];      /**< last position innovations (decorrelated units: m) */
     double nis[3];               /**< last normalised innovation squared, per scalar */
     double pos_sigma_m[3], vel_sigma_mps[3], theta_sigma_rad[3]; /**< ECS */
+    /** INS position error estimate, ECS (m): open loop, the whole error of the
+     *  uncorrected mechanisation; closed loop, the last correction fed back. */
+    double ins_pos_err_m[3];
 } vpms_filter_report_t;
 
 typedef struct {
