@@ -143,7 +143,9 @@ mc: $(BUILD)/vpms-sim
 	$(BUILD)/vpms-sim --runs 20 --quiet --correction open --out $(BUILD)/mc-open
 
 # ---- Benchmarks (reports, not tests) -----------------------------------------
-bench: $(BENCHES) $(LCM_BENCH)
+# (LCM_BENCH is defined in the LCM section below; it is added as a
+# prerequisite there, since prerequisites expand when the rule is read.)
+bench: $(BENCHES)
 	@sh tools/bench.sh $(BUILD) $(BENCHES) $(LCM_BENCH)
 
 clean:
@@ -250,6 +252,7 @@ $(LCM_BENCH): tools/lcm/bench-lcm.sh $(LCM_PROGS)
 	@mkdir -p $(@D)
 	printf '#!/bin/sh\nexec sh "%s/tools/lcm/bench-lcm.sh" "%s" "$$@"\n' "$(CURDIR)" "$(abspath $(BUILD))" > $@
 	chmod +x $@
+bench: $(LCM_BENCH)
 bench-lcm: $(LCM_BENCH)
 	@$(LCM_BENCH) --report
 
@@ -294,7 +297,7 @@ CAN_OBJS  := $(CAN_SRCS:%.c=$(BUILD)/obj/%.o)
 CAN_HDRS  := $(wildcard port/socketcan/*.h tools/can/*.h)
 CANLIB    := $(BUILD)/libvpmscan.a
 CAN_TOOLS := $(BUILD)/vpms-can-sim $(BUILD)/vpms-can-run $(BUILD)/vpms-can-dbc
-CAN_VM    := $(BUILD)/can-vm/vpms-can-sim $(BUILD)/can-vm/vpms-can-run
+CAN_VM    := $(BUILD)/can-vm/vpms-sim $(BUILD)/can-vm/vpms-can-sim $(BUILD)/can-vm/vpms-can-run
 CAN_TESTS := $(BUILD)/test/test_cancodec $(BUILD)/test/test_can_runner
 CAN_LINK   = $(CANLIB) $(SIMLIB) $(LIB) $(LDLIBS_HOST)
 
@@ -328,6 +331,11 @@ $(BUILD)/bench/bench_can: tools/bench/bench_can.c $(CANLIB) $(LIB) $(SIMLIB) $(T
 
 # Static binaries for the VM (no libc in the initramfs beyond can-utils' own).
 $(BUILD)/can-vm/vpms-can-%: tools/can/vpms-can-%.c $(CAN_SRCS) $(CORE_SRCS) $(SIM_SRCS) $(HDRS) $(CAN_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) -O2 $(HOST_CPPFLAGS) -static $< $(CAN_SRCS) $(CORE_SRCS) $(SIM_SRCS) -o $@ -lm
+
+# vpms-sim for the VM: --can without LCM (VPMS_WITH_LCM unset), static.
+$(BUILD)/can-vm/vpms-sim: tools/vpms-sim.c $(CAN_SRCS) $(CORE_SRCS) $(SIM_SRCS) $(HDRS) $(CAN_HDRS)
 	@mkdir -p $(@D)
 	$(CC) $(HOST_WARN) -O2 $(HOST_CPPFLAGS) -static $< $(CAN_SRCS) $(CORE_SRCS) $(SIM_SRCS) -o $@ -lm
 

@@ -4,7 +4,7 @@
 # vmlinux via its PVH entry) with an initramfs holding busybox, the CAN modules,
 # can-utils' candump and our static programs, and runs inside:
 #   1. the 20 s scenario offline (digest of every output),
-#   2. the same scenario over vcan0 (CAN FD, MTU 72): vpms-can-sim -> bus ->
+#   2. the same scenario over vcan0 (CAN FD, MTU 72): vpms-sim --can -> bus ->
 #      vpms-can-run in lockstep, candump recording the bus: digests equal, no loss,
 #   3. a fault run in real time: corrupted CRCs, repeated counters, error frames
 #      (bus-off, error-passive, overflow) and the link taken down and up: all counted.
@@ -25,7 +25,7 @@ done
 bb=$(command -v busybox 2>/dev/null || true)
 [ -n "$bb" ] && file "$bb" 2>/dev/null | grep -q 'statically linked' || bb=/bin/busybox
 [ -x "$bb" ] || skip "busybox-static missing"
-[ -x "$vm/vpms-can-sim" ] && [ -x "$vm/vpms-can-run" ] || { echo "qemu-test: build $vm first (make can-vm)"; echo "can-vm: 0 passed, 1 failed"; exit 1; }
+[ -x "$vm/vpms-sim" ] && [ -x "$vm/vpms-can-sim" ] && [ -x "$vm/vpms-can-run" ] || { echo "qemu-test: build $vm first (make can-vm)"; echo "can-vm: 0 passed, 1 failed"; exit 1; }
 
 # ---- kernel: Debian's linux-image package, extracted (cached in BUILD) ----
 kdir=$vm/kernel
@@ -56,7 +56,7 @@ for m in net/can/can.ko net/can/can-raw.ko net/can/can-bcm.ko drivers/net/can/de
         *) cp "$f" "$root/lib/can/" ;;
     esac
 done
-cp "$vm/vpms-can-sim" "$vm/vpms-can-run" "$root/bin/"
+cp "$vm/vpms-sim" "$vm/vpms-can-sim" "$vm/vpms-can-run" "$root/bin/"
 have_candump=0
 if command -v candump >/dev/null 2>&1; then
     cp "$(command -v candump)" "$root/bin/" && have_candump=1
@@ -79,7 +79,7 @@ echo 16777216 > /proc/sys/net/core/rmem_max
 [ -x /bin/candump ] && { candump -L -r 16777216 vcan0 > /tmp/dump.log & DUMP=$!; sleep 0.5; }
 vpms-can-run --can vcan0 --seed $SEED --duration $DUR > /tmp/can.txt 2>&1 & RUN=$!
 sleep 1
-vpms-can-sim --can vcan0 --seed $SEED --duration $DUR --window 40 > /tmp/sim.txt 2>&1
+vpms-sim --can vcan0 --seed $SEED --duration $DUR > /tmp/sim.txt 2>&1
 wait $RUN
 sleep 1
 [ -n "${DUMP:-}" ] && kill $DUMP
