@@ -3,7 +3,7 @@
  *
  *   vpms-sim [--scenario paper|tactical] [--seed S] [--duration T] [--runs N]
  *            [--correction closed|open] [--out DIR] [--hp-corner HZ] [--quiet]
- *            [--lcm URL [--speed X]] [--can IFACE]
+ *            [--lcm URL [--speed X] [--no-truth]] [--can IFACE]
  *
  * With --lcm the scenario's sensor samples (and truth) are streamed over LCM,
  * paced at X times real time (default 1), for vpms-bench; nothing is written.
@@ -37,7 +37,8 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: vpms-sim [--scenario paper|tactical] [--seed S] [--duration T]\n"
             "                [--runs N] [--correction closed|open] [--out DIR]\n"
-            "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X]] [--can IFACE]\n"
+            "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X] [--no-truth]]\n"
+            "                [--can IFACE]\n"
             "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
 }
 
@@ -151,6 +152,7 @@ int main(int argc, char **argv)
     const char *can_iface = NULL;
     double speed = 1.0;
     int quiet = 0;
+    int truth = 1;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
@@ -158,6 +160,10 @@ int main(int argc, char **argv)
         double d;
         if (strcmp(a, "--quiet") == 0) {
             quiet = 1;
+            continue;
+        }
+        if (strcmp(a, "--no-truth") == 0) { /* --lcm: sensors only */
+            truth = 0;
             continue;
         }
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -222,6 +228,7 @@ int main(int argc, char **argv)
         sc.duration_s = rc.duration_s;
         sc.hp_corner_hz = rc.hp_corner_hz;
         sc.speed = speed;
+        sc.truth = truth;
         sc.progress = !quiet;
         lcm_t *lcm = lcm_create(lcm_url);
         if (lcm == NULL) {
@@ -246,6 +253,7 @@ int main(int argc, char **argv)
         return sr.publish_errors == 0u ? 0 : 1;
 #else
         (void)speed;
+        (void)truth;
         fprintf(stderr, "vpms-sim: built without LCM\n");
         return 2;
 #endif

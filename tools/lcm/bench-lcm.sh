@@ -15,8 +15,10 @@ B=$1; shift
 mode=${1:---report}
 [ "$mode" = "--list" ] && exit 0
 B=$(cd "$B" && pwd)
-if unshare -rn true 2>/dev/null; then NS="unshare -rn"
-elif unshare -n true 2>/dev/null; then NS="unshare -n"
+# As real root a plain network namespace keeps CAP_SYS_NICE, so the runner can
+# take a real-time priority as flight software would (a user namespace cannot).
+if [ "$(id -u)" -eq 0 ] && unshare -n true 2>/dev/null; then NS="unshare -n"
+elif unshare -rn true 2>/dev/null; then NS="unshare -rn"
 else echo "bench-lcm: SKIPPED: no private network namespace" >&2; exit 0; fi
 W=$(mktemp -d /tmp/vpms-lcm-bench.XXXXXX)
 trap 'rm -rf "$W"' EXIT
@@ -24,8 +26,10 @@ cat > "$W/inner.sh" <<INNER
 set -u
 ip link set lo up; ip route add 224.0.0.0/4 dev lo
 URL='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304'
+RT=""
+chrt -f 10 true 2>/dev/null && RT="chrt -f 10"
 run() { # speed duration tag [stream options]
-    "$B/vpms-bench" --lcm-url "\$URL" --duration \$2 --stats "$W/\$3.bench" --quiet &
+    \$RT "$B/vpms-bench" --lcm-url "\$URL" --duration \$2 --stats "$W/\$3.bench" --quiet &
     b=\$!
     sleep 0.3
     "$B/vpms-sim" --lcm "\$URL" --speed \$1 --duration \$2 --quiet \$4 > "$W/\$3.stream"
