@@ -184,6 +184,16 @@ static int nav_init_ok(const vpms_nav_init_t *in)
     return finite3(in->r_ecef_m) && finite3(in->u_ecef_mps) && vpms_m3_isfinite(CM3(in->a_body_to_ecef));
 }
 
+/* What vpms_mech_init will accept: a proper rotation, a position where the
+ * gravity model holds. */
+static int nav_init_in_range(const vpms_nav_init_t *in)
+{
+    const double rn = vpms_v3_norm(in->r_ecef_m);
+    return vpms_m3_orth_error(CM3(in->a_body_to_ecef)) <= VPMS_MECH_INIT_ORTH_TOL &&
+           vpms_m3_det(CM3(in->a_body_to_ecef)) > 0.0 && rn >= VPMS_GEO_MIN_RADIUS_M &&
+           rn <= VPMS_GEO_MAX_RADIUS_M;
+}
+
 vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
                         const vpms_nav_init_t *init2)
 {
@@ -196,9 +206,12 @@ vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_in
     if (!nav_init_ok(init2) || (cfg->use_imu1 && !nav_init_ok(init1))) {
         return VPMS_E_NONFINITE;
     }
-    /* Build into a local-free layout: the object is the caller's; clear it first
-     * only after all checks, so a failed init of a live object is still a
-     * failure of init (the object is then not usable: magic cleared). */
+    if (!nav_init_in_range(init2) || (cfg->use_imu1 && !nav_init_in_range(init1))) {
+        return VPMS_E_RANGE;
+    }
+    /* Every argument is checked: only now is the caller's object written. (A
+     * failure below would be an internal inconsistency; it leaves the object
+     * cleared, not half built.) */
     struct vpms_sys *s = priv(sys);
     memset(s, 0, sizeof *s);
     s->cfg = *cfg;

@@ -277,6 +277,12 @@ static void test_config_validate(void **state)
     c = cfg;
     c.imu_rate_hz = 7;
     assert_int_equal(vpms_init(&g_sys, &c, &in, &in), VPMS_E_CONFIG);
+    in.a_body_to_ecef[0][0] = 2.0; /* not a rotation */
+    assert_int_equal(vpms_init(&g_sys, &cfg, &in, &in), VPMS_E_RANGE);
+    in.a_body_to_ecef[0][0] = 1.0;
+    in.r_ecef_m[0] = 10.0; /* inside the Earth */
+    assert_int_equal(vpms_init(&g_sys, &cfg, &in, &in), VPMS_E_RANGE);
+    in.r_ecef_m[0] = 6378137.0;
     in.u_ecef_mps[1] = NAN;
     assert_int_equal(vpms_init(&g_sys, &cfg, &in, &in), VPMS_E_NONFINITE);
     assert_int_equal(vpms_init(NULL, &cfg, &in, &in), VPMS_E_NULL);
@@ -299,6 +305,14 @@ static void test_bad_samples_rejected_and_counted(void **state)
 
     static vpms_t before;
     memcpy(&before, &g_sys, sizeof before);
+    /* a failed re-initialisation leaves a live system untouched */
+    vpms_config_t bad_cfg = cfg;
+    bad_cfg.phi_order = 9;
+    assert_int_equal(vpms_init(&g_sys, &bad_cfg, &g_sc.nav_init[0], &g_sc.nav_init[1]), VPMS_E_CONFIG);
+    vpms_nav_init_t bad_init = g_sc.nav_init[1];
+    bad_init.a_body_to_ecef[1][1] *= 1.5;
+    assert_int_equal(vpms_init(&g_sys, &cfg, &g_sc.nav_init[0], &bad_init), VPMS_E_RANGE);
+    assert_memory_equal(&before, &g_sys, sizeof before);
     bad = good;
     bad.t_us = 1000;
     bad.w_body_rad_s[1] = NAN;
@@ -349,7 +363,6 @@ static void test_bad_samples_rejected_and_counted(void **state)
     assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU1, &late), VPMS_E_TIME);
     assert_int_equal(vpms_step(&g_sys, &out), VPMS_OK);
     assert_int_equal(out.health[VPMS_SENSOR_IMU1].rejected_late, 1);
-    (void)before;
 }
 
 /* ---- closed loop ------------------------------------------------------------ */

@@ -244,8 +244,12 @@ typedef struct {
 } vpms_t;
 
 /**
- * Initialise the system. Validates cfg and both initial states first.
- * @return VPMS_OK, VPMS_E_NULL, VPMS_E_CONFIG, VPMS_E_NONFINITE (init state).
+ * Initialise the system. Validates cfg and both initial states first and
+ * writes nothing on failure (init1 may be NULL when cfg->use_imu1 is 0).
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_CONFIG (vpms_config_validate fails);
+ *         VPMS_E_NONFINITE (NaN/Inf in an initial state); VPMS_E_RANGE (an
+ *         initial attitude that is not a proper rotation, or a position
+ *         outside the gravity model's domain).
  */
 vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg,
                         const vpms_nav_init_t *init1, const vpms_nav_init_t *init2);

@@ -21,6 +21,7 @@
 #include <lcm/eventlog.h>
 
 #include "lcm/lcm_msgs.h"
+#include "sim/run.h"
 
 #define PI 3.14159265358979323846
 #define RAD2DEGPH (180.0 / PI * 3600.0)
@@ -58,39 +59,6 @@ static row_t *row_at(int64_t tick)
         g_n = i + 1;
     }
     return &g_rows[i];
-}
-
-/* e^T P^-1 e for a 6x6 SPD P (Cholesky); 0 if P is not positive definite. */
-static int nees6(const double e[6], const double p[6][6], double *out)
-{
-    double l[6][6] = {{0}};
-    for (int i = 0; i < 6; ++i) {
-        for (int j = 0; j <= i; ++j) {
-            double s = p[i][j];
-            for (int k = 0; k < j; ++k) {
-                s -= l[i][k] * l[j][k];
-            }
-            if (i == j) {
-                if (!(s > 0.0) || !isfinite(s)) {
-                    return 0;
-                }
-                l[i][i] = sqrt(s);
-            } else {
-                l[i][j] = s / l[j][j];
-            }
-        }
-    }
-    double y[6], q = 0.0;
-    for (int i = 0; i < 6; ++i) {
-        double s = e[i];
-        for (int k = 0; k < i; ++k) {
-            s -= l[i][k] * y[k];
-        }
-        y[i] = s / l[i][i];
-        q += y[i] * y[i];
-    }
-    *out = q;
-    return 1;
 }
 
 static void v3(FILE *f, const double v[3], double scale)
@@ -261,7 +229,7 @@ int main(int argc, char **argv)
             v3(fe, tr->disp_body1_m, 1.0);
             const double e6[6] = {ed[0], ed[1], ed[2], ev[0], ev[1], ev[2]};
             double nees = -1.0;
-            if (!nees6(e6, o->dispvel_cov, &nees)) {
+            if (!sim_nees6(e6, o->dispvel_cov, &nees)) {
                 nees = -1.0;
             }
             fprintf(fe, ",%.9g\n", nees);

@@ -32,9 +32,7 @@ void sim_run_config_default(sim_run_config_t *rc)
     rc->progress = 0;
 }
 
-/* e^T P^-1 e for a 6x6 symmetric positive definite P (Cholesky).
- * @return 0 if P is not positive definite. */
-static int nees6(const double e[6], const double p[6][6], double *out)
+int sim_nees6(const double e[6], const double p[6][6], double *out)
 {
     double l[6][6] = {{0}};
     for (int i = 0; i < 6; ++i) {
@@ -203,7 +201,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             vpms_v3_sub(out.acc_body1_mps2, tr.acc_body1_mps2, ea);
             const double e6[6] = {ed[0], ed[1], ed[2], ev[0], ev[1], ev[2]};
             double nees = NAN;
-            const int nees_ok = nees6(e6, out.dispvel_cov, &nees);
+            const int nees_ok = sim_nees6(e6, out.dispvel_cov, &nees);
             if (rc->errors_csv != NULL && run == 0u) {
                 FILE *f = rc->errors_csv;
                 fprintf(f, "%.9g", t_s);

@@ -66,6 +66,10 @@ typedef struct {
     vpms_sensor_health_t health[VPMS_N_SENSORS]; /**< run 0, at the end */
 } sim_run_result_t;
 
+/** NEES e^T P^-1 e of a 6-vector with a 6x6 symmetric positive definite P
+ *  (Cholesky). @return 1, or 0 (out untouched) if P is not positive definite. */
+int sim_nees6(const double e[6], const double p[6][6], double *out);
+
 /** Fill the defaults: paper, seed 1, 1 run, 300 s, closed, 0.1 Hz, 50 s. */
 void sim_run_config_default(sim_run_config_t *rc);
 
