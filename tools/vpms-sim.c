@@ -136,6 +136,9 @@ static void print_table(const sim_run_config_t *rc, const sim_run_result_t *r)
            r->acc_bias_err_mps2[1][1], pf(r->acc_bias_err_mps2[1][1] <= 0.0003));
     printf("  %-58s %10.4f  %s\n", "horizontal (X, Z) gyro bias error <= 0.06 deg/h", gyro_h,
            pf(gyro_h <= 0.06));
+    /* the filter's own sigma says what the run's measurements can resolve */
+    printf("  %-58s %10.4f\n", "  the filter's sigma of it (max of X, Z)",
+           fmax(r->gyro_bias_sigma_degph[1][0], r->gyro_bias_sigma_degph[1][2]));
     printf("  %-58s %10.3f  %s\n", "mean NEES (6 dof) in [3, 12]", r->nees_mean,
            pf(r->nees_mean >= 3.0 && r->nees_mean <= 12.0));
     if (r->step_errors != 0u) {
