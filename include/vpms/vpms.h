@@ -190,7 +190,9 @@ typedef struct {
     uint32_t rejected_range;
     uint32_t rejected_time;      /**< out of order or duplicate time stamp */
     uint32_t rejected_late;      /**< arrived after its tick was processed */
-    uint32_t rejected_gate;      /**< failed the innovation gate (DS, NS) */
+    uint32_t rejected_gate;      /**< failed the innovation gate (DS, NS attitude); for the
+                                      DS also: no NS within ns.max_age_s to form the
+                                      measurement with (counted, not hidden) */
     uint32_t rejected_full;      /**< queue full */
     uint32_t missing;            /**< tick/epoch with no sample: coasted */
 } vpms_sensor_health_t;
