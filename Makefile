@@ -14,7 +14,7 @@ AR            ?= ar
 CFLAGS        ?= -O2 -g
 CROSS_COMPILE ?= arm-none-eabi-
 
-# Core: strict C99, no warnings tolerated. Never -ffast-math (defeats NaN checks).
+# Core: strict C99, no warnings tolerated. No fast-math flags: they defeat NaN checks.
 CORE_WARN := -std=c99 -pedantic -Wall -Wextra -Wconversion -Wshadow \
              -Wdouble-promotion -Wstrict-prototypes -Wmissing-prototypes -Werror
 # Host programs and tests: C99 and warnings as errors, but without -Wconversion

@@ -54,8 +54,8 @@ static vpms_status_t check_radius(const double r[3])
     return VPMS_OK;
 }
 
-/* Geodetic sin/cos of latitude, sin/cos of longitude and height of r, trig
- * free (Bowring on unit vectors). r must have passed check_radius. */
+/* Geodetic sin/cos of latitude, sin/cos of longitude and height of r, with no
+ * trigonometric calls (Bowring on unit vectors). r must have passed check_radius. */
 static void geodetic_sc(const double r[3], double *sphi, double *cphi, double *slam,
                         double *clam, double *h)
 {

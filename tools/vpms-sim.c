@@ -25,6 +25,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "sim/cli.h"
 #include "sim/run.h"
 #include "can/can_sim.h"
 #ifdef VPMS_WITH_LCM
@@ -42,21 +43,6 @@ static void usage(FILE *f)
             "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
 }
 
-static int parse_u64(const char *s, unsigned long long *v)
-{
-    char *end;
-    errno = 0;
-    *v = strtoull(s, &end, 10);
-    return errno == 0 && end != s && *end == '\0' && s[0] != '-';
-}
-
-static int parse_double(const char *s, double *v)
-{
-    char *end;
-    errno = 0;
-    *v = strtod(s, &end);
-    return errno == 0 && end != s && *end == '\0' && isfinite(*v);
-}
 
 static double vmax3(const double v[3])
 {
@@ -185,13 +171,13 @@ int main(int argc, char **argv)
                 fprintf(stderr, "vpms-sim: unknown scenario '%s' (paper, tactical)\n", v);
                 return 2;
             }
-        } else if (strcmp(a, "--seed") == 0 && parse_u64(v, &u)) {
+        } else if (strcmp(a, "--seed") == 0 && cli_parse_u64(v, &u)) {
             rc.seed = (uint64_t)u;
-        } else if (strcmp(a, "--runs") == 0 && parse_u64(v, &u) && u >= 1u && u <= 100000u) {
+        } else if (strcmp(a, "--runs") == 0 && cli_parse_u64(v, &u) && u >= 1u && u <= 100000u) {
             rc.runs = (unsigned)u;
-        } else if (strcmp(a, "--duration") == 0 && parse_double(v, &d) && d >= 1.0 && d <= 1e6) {
+        } else if (strcmp(a, "--duration") == 0 && cli_parse_double(v, &d) && d >= 1.0 && d <= 1e6) {
             rc.duration_s = d;
-        } else if (strcmp(a, "--hp-corner") == 0 && parse_double(v, &d) && d > 0.0) {
+        } else if (strcmp(a, "--hp-corner") == 0 && cli_parse_double(v, &d) && d > 0.0) {
             rc.hp_corner_hz = d;
         } else if (strcmp(a, "--correction") == 0 && strcmp(v, "closed") == 0) {
             rc.correction = VPMS_CLOSED_LOOP;
@@ -203,7 +189,7 @@ int main(int argc, char **argv)
             lcm_url = v;
         } else if (strcmp(a, "--can") == 0) {
             can_iface = v;
-        } else if (strcmp(a, "--speed") == 0 && parse_double(v, &d) && d >= 0.0) {
+        } else if (strcmp(a, "--speed") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
             speed = d;
         } else {
             fprintf(stderr, "vpms-sim: bad option or value: %s %s\n", a, v);

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "can/can_run.h"
+#include "sim/cli.h"
 
 int main(int argc, char **argv)
 {
@@ -17,6 +18,8 @@ int main(int argc, char **argv)
     can_run_opts_default(&o);
     const char *iface = NULL;
     int offline = 0;
+    unsigned long long u;
+    long long n;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "--offline") == 0) {
@@ -36,16 +39,16 @@ int main(int argc, char **argv)
                     fprintf(stderr, "vpms-can-run: unknown scenario %s\n", v);
                     return 2;
                 }
-            } else if (strcmp(a, "--seed") == 0) {
-                o.seed = strtoull(v, NULL, 10);
-            } else if (strcmp(a, "--duration") == 0) {
-                o.duration_s = atof(v);
-            } else if (strcmp(a, "--stall-ms") == 0) {
-                o.stall_timeout_ms = atoi(v);
-            } else if (strcmp(a, "--realtime") == 0) {
-                o.rt_budget_us = atoll(v);
+            } else if (strcmp(a, "--seed") == 0 && cli_parse_u64(v, &u)) {
+                o.seed = (uint64_t)u;
+            } else if (strcmp(a, "--duration") == 0 && cli_parse_double(v, &o.duration_s)) {
+                /* parsed in place */
+            } else if (strcmp(a, "--stall-ms") == 0 && cli_parse_long(v, 1, 3600000, &n)) {
+                o.stall_timeout_ms = (int)n;
+            } else if (strcmp(a, "--realtime") == 0 && cli_parse_long(v, 1, 3600000000LL, &n)) {
+                o.rt_budget_us = (int64_t)n;
             } else {
-                fprintf(stderr, "vpms-can-run: bad option %s\n", a);
+                fprintf(stderr, "vpms-can-run: bad option or value: %s %s\n", a, v);
                 return 2;
             }
         }

@@ -10,12 +10,15 @@
 #include <string.h>
 
 #include "can/can_sim.h"
+#include "sim/cli.h"
 
 int main(int argc, char **argv)
 {
     can_sim_opts_t o;
     can_sim_opts_default(&o);
     const char *iface = NULL;
+    unsigned long long u;
+    long long n;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "--classic") == 0) {
@@ -37,18 +40,18 @@ int main(int argc, char **argv)
                     fprintf(stderr, "vpms-can-sim: unknown scenario %s\n", v);
                     return 2;
                 }
-            } else if (strcmp(a, "--seed") == 0) {
-                o.seed = strtoull(v, NULL, 10);
-            } else if (strcmp(a, "--duration") == 0) {
-                o.duration_s = atof(v);
-            } else if (strcmp(a, "--window") == 0) {
-                o.window_ticks = atoi(v);
-            } else if (strcmp(a, "--fault-crc") == 0) {
-                o.fault_crc = (unsigned)atoi(v);
-            } else if (strcmp(a, "--fault-repeat") == 0) {
-                o.fault_repeat = (unsigned)atoi(v);
+            } else if (strcmp(a, "--seed") == 0 && cli_parse_u64(v, &u)) {
+                o.seed = (uint64_t)u;
+            } else if (strcmp(a, "--duration") == 0 && cli_parse_double(v, &o.duration_s)) {
+                /* parsed in place */
+            } else if (strcmp(a, "--window") == 0 && cli_parse_long(v, 1, 100000, &n)) {
+                o.window_ticks = (int)n;
+            } else if (strcmp(a, "--fault-crc") == 0 && cli_parse_long(v, 0, 1000000, &n)) {
+                o.fault_crc = (unsigned)n;
+            } else if (strcmp(a, "--fault-repeat") == 0 && cli_parse_long(v, 0, 1000000, &n)) {
+                o.fault_repeat = (unsigned)n;
             } else {
-                fprintf(stderr, "vpms-can-sim: bad option %s\n", a);
+                fprintf(stderr, "vpms-can-sim: bad option or value: %s %s\n", a, v);
                 return 2;
             }
         }

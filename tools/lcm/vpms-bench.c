@@ -37,6 +37,7 @@
 #include <lcm/lcm.h>
 
 #include "can/can_run.h"
+#include "sim/cli.h"
 #include "lcm/lcm_port.h"
 #include "lcm/lcm_ref.h"
 #include "socketcan/can_socket.h"
@@ -66,21 +67,6 @@ static void usage(FILE *f)
             "                  [--check] [--dump FILE] [--stats FILE] [--quiet]\n");
 }
 
-static int parse_u64(const char *s, unsigned long long *v)
-{
-    char *end;
-    errno = 0;
-    *v = strtoull(s, &end, 10);
-    return errno == 0 && end != s && *end == '\0' && s[0] != '-';
-}
-
-static int parse_double(const char *s, double *v)
-{
-    char *end;
-    errno = 0;
-    *v = strtod(s, &end);
-    return errno == 0 && end != s && *end == '\0' && isfinite(*v);
-}
 
 static double lat_quantile_ms(uint64_t n, double q)
 {
@@ -202,25 +188,25 @@ int main(int argc, char **argv)
             prefix = v;
         } else if (strcmp(a, "--scenario") == 0 && sim_preset_find(v) != NULL) {
             preset = sim_preset_find(v);
-        } else if (strcmp(a, "--seed") == 0 && parse_u64(v, &u)) {
+        } else if (strcmp(a, "--seed") == 0 && cli_parse_u64(v, &u)) {
             seed = (uint64_t)u;
         } else if (strcmp(a, "--correction") == 0 && strcmp(v, "closed") == 0) {
             correction = VPMS_CLOSED_LOOP;
         } else if (strcmp(a, "--correction") == 0 && strcmp(v, "open") == 0) {
             correction = VPMS_OPEN_LOOP;
-        } else if (strcmp(a, "--hp-corner") == 0 && parse_double(v, &d) && d > 0.0) {
+        } else if (strcmp(a, "--hp-corner") == 0 && cli_parse_double(v, &d) && d > 0.0) {
             hp_corner = d;
-        } else if (strcmp(a, "--duration") == 0 && parse_double(v, &d) && d > 0.0 && d <= 1e6) {
+        } else if (strcmp(a, "--duration") == 0 && cli_parse_double(v, &d) && d > 0.0 && d <= 1e6) {
             duration = d;
-        } else if (strcmp(a, "--timeout-ms") == 0 && parse_u64(v, &u) && u <= 600000u) {
+        } else if (strcmp(a, "--timeout-ms") == 0 && cli_parse_u64(v, &u) && u <= 600000u) {
             timeout_ms = (long)u;
-        } else if (strcmp(a, "--idle-s") == 0 && parse_double(v, &d) && d > 0.0) {
+        } else if (strcmp(a, "--idle-s") == 0 && cli_parse_double(v, &d) && d > 0.0) {
             idle_s = d;
-        } else if (strcmp(a, "--start-timeout-s") == 0 && parse_double(v, &d) && d > 0.0) {
+        } else if (strcmp(a, "--start-timeout-s") == 0 && cli_parse_double(v, &d) && d > 0.0) {
             start_timeout_s = d;
-        } else if (strcmp(a, "--output-every") == 0 && parse_u64(v, &u) && u >= 1u && u <= 1000000u) {
+        } else if (strcmp(a, "--output-every") == 0 && cli_parse_u64(v, &u) && u >= 1u && u <= 1000000u) {
             output_every = u;
-        } else if (strcmp(a, "--health-every") == 0 && parse_u64(v, &u) && u <= 1000000u) {
+        } else if (strcmp(a, "--health-every") == 0 && cli_parse_u64(v, &u) && u <= 1000000u) {
             health_every = u;
         } else if (strcmp(a, "--dump") == 0) {
             dump_path = v;
