@@ -91,12 +91,14 @@ check: deps
 	@BUILD=$(BUILD) sh tools/run-tests.sh $(TESTS) $(LCM_TESTS) $(LCM_SCRIPTS) test/can/qemu-test.sh
 
 # Sanitizer build in its own tree so it never mixes objects with the normal one.
+# (The shell-driven LCM/CAN end-to-end tests stay in `check`: under ASan the
+# runner is too slow for real-time streams.)
 check-asan: deps
 	@$(MAKE) --no-print-directory BUILD=$(BUILD)/asan \
 	  CFLAGS="-O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
-	  LDFLAGS="-fsanitize=address,undefined" tests
+	  LDFLAGS="-fsanitize=address,undefined" tests lcm-tests
 	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  sh tools/run-tests.sh $(TESTS:$(BUILD)/%=$(BUILD)/asan/%)
+	  sh tools/run-tests.sh $(TESTS:$(BUILD)/%=$(BUILD)/asan/%) $(LCM_TESTS:$(BUILD)/%=$(BUILD)/asan/%)
 
 # ---- Cortex-M7 cross build of the core ---------------------------------------
 XCC      := $(CROSS_COMPILE)gcc
