@@ -294,6 +294,9 @@ vpms_status_t vpms_push_imu(vpms_t *sys, int which, const vpms_imu_sample_t *smp
     if (which != VPMS_IMU1 && which != VPMS_IMU2) {
         return VPMS_E_RANGE;
     }
+    if (which == VPMS_IMU1 && !s->cfg.use_imu1) {
+        return VPMS_E_STATE; /* configured without IMU1: nothing would consume it */
+    }
     vpms_sensor_t id = (which == VPMS_IMU1) ? VPMS_SENSOR_IMU1 : VPMS_SENSOR_IMU2;
     vpms_sensor_health_t *h = &s->health[id];
     if (!finite3(smp->w_body_rad_s) || !finite3(smp->f_body_mps2)) {
@@ -1162,6 +1165,9 @@ vpms_status_t vpms_run_tick(vpms_t *sys, const vpms_hal_t *hal, vpms_output_t *o
     const int64_t due = tick_time_us(s, s->tick) + (s->period_us - s->period_us / 2) - 1;
     for (int i = 0; i < VPMS_N_IMU; ++i) {
         vpms_imu_sample_t smp;
+        if (i == VPMS_IMU1 && !s->cfg.use_imu1) {
+            continue;
+        }
         for (uint32_t n = 0; hal->read_imu != NULL && n < VPMS_QUEUE_LEN; ++n) {
             if (hal->read_imu(hal->ctx, i, due, &smp) != VPMS_OK) {
                 break;

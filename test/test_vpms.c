@@ -537,6 +537,12 @@ static void test_without_imu1(void **state)
     run_scenario(&o, &r);
     print_stats("NS as base", &r);
     assert_int_equal(r.step_errors, 0);
+    /* no IMU1 configured: none of its samples is taken or counted */
+    const vpms_sensor_health_t *h1 = &r.health[VPMS_SENSOR_IMU1];
+    assert_int_equal(h1->accepted + h1->rejected_full + h1->missing, 0);
+    vpms_imu_sample_t smp;
+    assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU1, 61000000, &smp), VPMS_OK);
+    assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU1, &smp), VPMS_E_STATE);
     /* NS at 10 Hz is the base: its velocity, with the scenario's 0.1 m/s
      * systematic error, becomes the base velocity, and the fuselage motion
      * between NS samples is not seen; the solution stays bounded at those levels. */

@@ -262,6 +262,9 @@ vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg,
  *         VPMS_E_TIME (not after the previous sample of this sensor, or older
  *         than the tick already processed); VPMS_E_FULL (queue full).
  *         Every rejection is counted in the sensor's health.
+ *         vpms_push_imu also returns VPMS_E_RANGE for a bad `which` and
+ *         VPMS_E_STATE for IMU1 when cfg.use_imu1 is 0 (not counted: no such
+ *         sensor), or when the system is not initialised.
  */
 vpms_status_t vpms_push_imu(vpms_t *sys, int which, const vpms_imu_sample_t *s);
 vpms_status_t vpms_push_ds(vpms_t *sys, const vpms_ds_sample_t *s);
