@@ -1,7 +1,9 @@
 /* Configuration defaults (the paper's section 8 figures) and validation. */
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 
+#include "vpms/mech.h"
 #include "vpms/vpms.h"
 
 #define DEG (3.14159265358979323846 / 180.0)
@@ -121,8 +123,10 @@ static vpms_status_t check_imu(const vpms_imu_spec_t *s, int i, const char **bad
     CHECK(in_range(s->acc_markov_tau_s, 1e-3, 1e7), n[9]);
     CHECK(in_range(s->acc_scale_sigma, 0.0, 0.1), n[10]);
     CHECK(in_range(s->acc_mis_sigma_rad, 0.0, 0.1), n[11]);
-    CHECK(in_range(s->max_rate_rad_s, 1e-3, 1e3), n[12]);
-    CHECK(in_range(s->max_specific_force_mps2, 1.0, 1e4), n[13]);
+    /* below 90 % of the mechanisation's limits: corrections never push an
+     * accepted sample past them (vpms.c) */
+    CHECK(in_range(s->max_rate_rad_s, 1e-3, 0.9 * VPMS_MECH_OMEGA_LIMIT_RAD_S), n[12]);
+    CHECK(in_range(s->max_specific_force_mps2, 1.0, 0.9 * VPMS_MECH_ACCEL_LIMIT_M_S2), n[13]);
     return VPMS_OK;
 }
 
@@ -134,11 +138,15 @@ vpms_status_t vpms_config_validate(const vpms_config_t *cfg, const char **bad_fi
     if (cfg == NULL) {
         return VPMS_E_NULL;
     }
+    CHECK(cfg->t0_us > INT64_MIN / 4 && cfg->t0_us < INT64_MAX / 4, "t0_us");
     CHECK(cfg->imu_rate_hz >= 50u && cfg->imu_rate_hz <= 10000u && 1000000u % cfg->imu_rate_hz == 0u,
           "imu_rate_hz");
     CHECK(cfg->filter_divisor >= 1u && cfg->filter_divisor <= cfg->imu_rate_hz, "filter_divisor");
+    /* DS samples are used at Kalman epochs: its period must be a whole number
+     * of filter periods, or samples between epochs would be dropped */
     CHECK(cfg->ds_rate_hz >= 1u && cfg->ds_rate_hz <= cfg->imu_rate_hz &&
-              cfg->imu_rate_hz % cfg->ds_rate_hz == 0u,
+              cfg->imu_rate_hz % cfg->ds_rate_hz == 0u &&
+              (cfg->imu_rate_hz / cfg->ds_rate_hz) % cfg->filter_divisor == 0u,
           "ds_rate_hz");
     CHECK(cfg->ns_rate_hz >= 1u && cfg->ns_rate_hz <= cfg->imu_rate_hz, "ns_rate_hz");
     CHECK(cfg->phi_order >= 1u && cfg->phi_order <= 6u, "phi_order");

@@ -59,6 +59,7 @@ typedef struct {
     double ud_store[VPMS_UD_PACKED_LEN(N_MAX)];
     double dx[N_MAX];          /* open loop: the state estimate (internal order) */
     double nav_dx[VPMS_EM_NA]; /* open loop: theta, dU, dR of dx carried tick by tick */
+    vpms_em_estimates_t open_est; /* open loop: the sensor-error part of dx, in physical form */
     double last_dr[3];         /* closed loop: the last position correction fed back */
     double innov[3], nis[3];
     int bad;                   /* covariance failed its check: updates stopped */
@@ -225,8 +226,11 @@ vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_in
         if (i == VPMS_IMU1 && !cfg->use_imu1) {
             continue;
         }
-        mc.omega_max_rad_s = fmin(cfg->imu[i].max_rate_rad_s, VPMS_MECH_OMEGA_LIMIT_RAD_S);
-        mc.accel_max_m_s2 = fmin(cfg->imu[i].max_specific_force_mps2, VPMS_MECH_ACCEL_LIMIT_M_S2);
+        /* The sensor range is checked at push (cfg.imu[].max_*, validated to stay
+         * below 90 % of the mechanisation's limits); the mechanisation gets its
+         * hard limits, so a corrected in-range sample is never refused there. */
+        mc.omega_max_rad_s = VPMS_MECH_OMEGA_LIMIT_RAD_S;
+        mc.accel_max_m_s2 = VPMS_MECH_ACCEL_LIMIT_M_S2;
         vpms_status_t st = vpms_mech_init(&s->mech[i], &mc, in->r_ecef_m, in->u_ecef_mps,
                                           CM3(in->a_body_to_ecef));
         if (st == VPMS_OK) {
@@ -258,14 +262,22 @@ int64_t vpms_next_tick_us(const vpms_t *sys)
 
 /* Common time checks: strictly after the previous sample of this sensor, and not
  * older than the tick already processed (half a period of tolerance). */
+/* Time stamps are accepted within this span around t0, so that no time
+ * difference the system forms can overflow int64 (+-2^61 us is 73 000 years). */
+#define TIME_SPAN_US ((int64_t)1 << 61)
+
 static vpms_status_t check_time(struct vpms_sys *s, vpms_sensor_t id, int64_t t_us)
 {
     vpms_sensor_health_t *h = &s->health[id];
-    if (s->pushed_any[id] && t_us <= s->last_push_us[id]) {
+    if (t_us < s->cfg.t0_us - TIME_SPAN_US || t_us > s->cfg.t0_us + TIME_SPAN_US ||
+        (s->pushed_any[id] && t_us <= s->last_push_us[id])) {
         h->rejected_time++;
         return VPMS_E_TIME;
     }
-    if (s->tick > 0u && t_us < tick_time_us(s, s->tick - 1u) + s->period_us / 2) {
+    /* Late: its tick [t_k - P/2, t_k + P - P/2) is already processed. The NS is
+     * exempt: it is held and extrapolated from its own time stamp (ns_at), so
+     * a latency of a few ticks costs nothing (its age is checked instead). */
+    if (id != VPMS_SENSOR_NS && t_us < tick_time_us(s, s->tick) - s->period_us / 2) {
         h->rejected_late++;
         return VPMS_E_TIME;
     }
@@ -365,7 +377,8 @@ vpms_status_t vpms_push_ns(vpms_t *sys, const vpms_ns_sample_t *smp)
     }
     double rn = vpms_v3_norm(smp->r_ecef_m);
     if (rn < VPMS_GEO_MIN_RADIUS_M || rn > VPMS_GEO_MAX_RADIUS_M ||
-        vpms_m3_orth_error(CM3(smp->a_ns_to_ecef)) > 1e-6 || vpms_v3_norm(smp->u_ecef_mps) > 1e4) {
+        vpms_m3_orth_error(CM3(smp->a_ns_to_ecef)) > 1e-6 || vpms_m3_det(CM3(smp->a_ns_to_ecef)) <= 0.0 ||
+        vpms_v3_norm(smp->u_ecef_mps) > 1e4) {
         h->rejected_range++;
         return VPMS_E_RANGE;
     }
@@ -569,13 +582,19 @@ static vpms_status_t measure(struct vpms_sys *s, filt_t *f, double z[3], double 
 static vpms_status_t feedback(struct vpms_sys *s, int which, double dx[N_MAX])
 {
     filt_t *f = &s->filt[which];
+    /* U-D already holds the update; if the correction cannot be applied the
+     * filter's "error is zero" premise is false: mark it failed (below). */
     vpms_status_t st = vpms_mech_correct(&s->mech[which], &dx[VPMS_EM_THETA], &dx[VPMS_EM_DU],
                                          &dx[VPMS_EM_DR]);
-    vpms_v3_copy(&dx[VPMS_EM_DR], f->last_dr);
     if (st == VPMS_OK) {
         st = vpms_em_apply_correction(&f->est, dx);
     }
-    if (st == VPMS_OK && which == VPMS_IMU1) {
+    if (st != VPMS_OK) {
+        f->bad = 1;
+        return st;
+    }
+    vpms_v3_copy(&dx[VPMS_EM_DR], f->last_dr);
+    if (which == VPMS_IMU1) {
         /* IMU1's attitude at the NS sample is compared with the NS attitude at
          * the next epoch (attitude_update): it takes the correction too. */
         double rot[3][3], a[3][3];
@@ -658,6 +677,10 @@ static void filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, 
         }
         vpms_status_t st = time_update(s, f);
         if (st != VPMS_OK) {
+            /* no valid Phi for this step: the covariance no longer describes the
+             * error; stop this filter (reported every tick) rather than update
+             * on a stale prior */
+            f->bad = 1;
             *worst = st;
         }
     }
@@ -741,6 +764,7 @@ static void filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, 
     }
     filt_t *f2 = &s->filt[VPMS_IMU2];
     if (f2->bad) {
+        s->health[VPMS_SENSOR_DS].rejected_gate++; /* no working filter to take it */
         return;
     }
     double r_k2c[3];
@@ -760,14 +784,17 @@ static void filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, 
     if (st == VPMS_OK && gated) {
         s->health[VPMS_SENSOR_DS].rejected_gate++;
     } else if (st == VPMS_OK) {
-        s->health[VPMS_SENSOR_DS].accepted++;
         if (closed) {
             st = feedback(s, VPMS_IMU2, dx);
         } else {
             memcpy(f2->dx, dx, sizeof dx);
         }
     }
-    if (st != VPMS_OK) {
+    /* every DS sample taken at this epoch ends in exactly one counter */
+    if (st == VPMS_OK && !gated) {
+        s->health[VPMS_SENSOR_DS].accepted++;
+    } else if (st != VPMS_OK) {
+        s->health[VPMS_SENSOR_DS].rejected_range++; /* could not be processed */
         *worst = st;
     }
 }
@@ -779,23 +806,31 @@ static void filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, 
  * an estimate held for a whole filter step would leave a 100 Hz sawtooth in
  * the corrected outputs.
  */
+/* Open loop: the estimated errors of the IMU's current sample, eq. 5.1's
+ * sys + stoc + dK * raw for gyro and accelerometer (body axes). */
+static void open_sensor_err(const struct vpms_sys *s, int which, double dw[3], double dn[3])
+{
+    const filt_t *f = &s->filt[which];
+    const vpms_mech_t *m = &s->mech[which];
+    double wc[3], nc[3];
+    if (vpms_em_correct_imu(&f->open_est, m->omega_body, m->n_body, wc, nc) != VPMS_OK) {
+        vpms_v3_zero(dw);
+        vpms_v3_zero(dn);
+        return;
+    }
+    vpms_v3_sub(m->omega_body, wc, dw);
+    vpms_v3_sub(m->n_body, nc, dn);
+}
+
 static void propagate_nav_dx(struct vpms_sys *s, int which)
 {
     filt_t *f = &s->filt[which];
     const vpms_mech_t *m = &s->mech[which];
-    const int i1 = (which == VPMS_IMU1);
-    const int gs = i1 ? VPMS_EM1_GYRO_SYS : VPMS_EM2_GYRO_SYS;
-    const int gm = i1 ? VPMS_EM1_GYRO_STOC : VPMS_EM2_GYRO_STOC;
-    const int as = i1 ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
-    const int am = i1 ? VPMS_EM1_ACC_STOC : VPMS_EM2_ACC_STOC;
     const double T = m->dt_s;
     double *th = &f->nav_dx[VPMS_EM_THETA], *du = &f->nav_dx[VPMS_EM_DU], *dr = &f->nav_dx[VPMS_EM_DR];
     double u[3], dw[3], dn[3], adw[3], adn[3], f_e[3], c1[3], c2[3], c3[3], ir[3];
     vpms_geo_earth_rate_ecef(u);
-    for (int k = 0; k < 3; ++k) {
-        dw[k] = f->dx[gs + k] + f->dx[gm + k];
-        dn[k] = f->dx[as + k] + f->dx[am + k];
-    }
+    open_sensor_err(s, which, dw, dn);
     vpms_m3_mul_v(CM3(m->a_body_to_ecef), dw, adw);
     vpms_m3_mul_v(CM3(m->a_body_to_ecef), dn, adn);
     vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, f_e);
@@ -833,7 +868,6 @@ static void nav_of(const struct vpms_sys *s, int which, nav_t *nv)
     if (s->cfg.correction != VPMS_OPEN_LOOP) {
         return;
     }
-    const double *dx = s->filt[which].dx;
     const double *nav = s->filt[which].nav_dx;
     const double *th = &nav[VPMS_EM_THETA];
     double k[3][3], ea[3][3];
@@ -853,12 +887,8 @@ static void nav_of(const struct vpms_sys *s, int which, nav_t *nv)
     vpms_v3_cross(u_e, &nav[VPMS_EM_DU], c);
     vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, f_e);
     vpms_v3_cross(th, f_e, tf);
-    int acc_sys = (which == VPMS_IMU1) ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
-    int acc_stoc = (which == VPMS_IMU1) ? VPMS_EM1_ACC_STOC : VPMS_EM2_ACC_STOC;
-    double dn[3], adn[3];
-    for (int i = 0; i < 3; ++i) {
-        dn[i] = dx[acc_sys + i] + dx[acc_stoc + i];
-    }
+    double dw[3], dn[3], adn[3];
+    open_sensor_err(s, which, dw, dn);
     vpms_m3_mul_v(CM3(m->a_body_to_ecef), dn, adn);
     double rn = vpms_v3_norm(m->r_ecef);
     double w02 = VPMS_WGS84_GM / (rn * rn * rn);
@@ -871,23 +901,25 @@ static void nav_of(const struct vpms_sys *s, int which, nav_t *nv)
     }
 }
 
-/* Base (IMU1) solution; without IMU1 the NS stands in (eq. 8.2 with A_NS). */
-static void base_of(const struct vpms_sys *s, int64_t t_us, nav_t *nv)
+/* Base (IMU1) solution; without IMU1 the NS stands in (eq. 8.2 with A_NS).
+ * @return 0 when there is no base yet (no IMU1 and no usable NS sample). */
+static int base_of(const struct vpms_sys *s, int64_t t_us, nav_t *nv)
 {
     if (s->cfg.use_imu1) {
         nav_of(s, VPMS_IMU1, nv);
-        return;
+        return 1;
     }
     memset(nv, 0, sizeof *nv);
-    if (!s->have_ns) {
+    if (!s->have_ns || (double)(t_us - s->ns.t_us) * 1e-6 > s->cfg.ns.max_age_s) {
         vpms_m3_identity(nv->a);
-        return;
+        return 0;
     }
     double r_n[3], lever[3];
     ns_at(s, t_us, r_n, nv->a);
     vpms_m3_mul_v(CM3(nv->a), s->cfg.r_k1_ns_m, lever);
     vpms_v3_add(r_n, lever, nv->r);
     vpms_v3_copy(s->ns.u_ecef_mps, nv->u);
+    return 1;
 }
 
 /* Output covariances from both filters (treated as independent): one 15-state
@@ -907,6 +939,16 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
         const int idx[COV_BLK] = {0, 1, 2, 3, 4, 5, 6, 7, 8,
                                   stoc, stoc + 1, stoc + 2, sys, sys + 1, sys + 2};
         cov_block(&s->filt[w].ud, idx, COV_BLK, p[w]);
+    }
+    if (!s->cfg.use_imu1) {
+        /* the NS as base: its position noise and attitude sigma (its velocity
+         * error is not specified, so the velocity sigma leaves it out) */
+        const double va = s->cfg.ns.attitude_sigma_rad * s->cfg.ns.attitude_sigma_rad;
+        const double vr = s->cfg.ns.position_sigma_m * s->cfg.ns.position_sigma_m;
+        for (int k = 0; k < 3; ++k) {
+            p[VPMS_IMU1][VPMS_EM_THETA + k][VPMS_EM_THETA + k] = va;
+            p[VPMS_IMU1][VPMS_EM_DR + k][VPMS_EM_DR + k] = vr;
+        }
     }
     /* d = A1^T (R2 - R1): dd = A1^T (dR2 - dR1 - [D x] theta1), D = R2 - R1
      * (A1_C^T = A1^T (E + K_theta1)); v likewise with U. J (6x9) in ECS over
@@ -964,8 +1006,17 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
     }
     /* acceleration: dU' = A dn + [f x] theta per IMU (accelerometer
      * systematic + Markov, tilt), rotated into body1; the diagonal only. */
+    /* the accelerometers' white noise goes straight into U' (per-sample
+     * variance = density^2 x rate), both IMUs, isotropic */
+    double white = 0.0;
+    for (int w = 0; w < VPMS_N_IMU; ++w) {
+        if (w == VPMS_IMU2 || s->cfg.use_imu1) {
+            const double d = s->cfg.imu[w].acc_vrw_mps2_rthz;
+            white += d * d * (double)s->cfg.imu_rate_hz;
+        }
+    }
     for (int k = 0; k < 3; ++k) {
-        s->acc_var[k] = 0.0;
+        s->acc_var[k] = white;
     }
     for (int w = 0; w < VPMS_N_IMU; ++w) {
         if (w == VPMS_IMU1 && !s->cfg.use_imu1) {
@@ -1072,7 +1123,8 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out)
         double w[3], f[3];
         imu_sample_for_tick(s, i, t_us, w, f);
         filt_t *fl = &s->filt[i];
-        if (s->cfg.correction == VPMS_CLOSED_LOOP) {
+        /* the stationary stand-in before the first sample is already error-free */
+        if (s->cfg.correction == VPMS_CLOSED_LOOP && s->have_held[i]) {
             (void)vpms_em_correct_imu(&fl->est, w, f, w, f);
         }
         vpms_mech_t *m = &s->mech[i];
@@ -1092,7 +1144,11 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out)
         filter_epoch(s, t_us, k > 0u, &worst);
         updated = 1;
         for (int i = 0; i < VPMS_N_IMU && open; ++i) {
-            memcpy(s->filt[i].nav_dx, s->filt[i].dx, sizeof s->filt[i].nav_dx);
+            filt_t *f = &s->filt[i];
+            memcpy(f->nav_dx, f->dx, sizeof f->nav_dx);
+            if (vpms_em_estimates_init(&f->open_est, &f->model) == VPMS_OK) {
+                (void)vpms_em_apply_correction(&f->open_est, f->dx);
+            }
         }
         for (int i = 0; i < VPMS_N_IMU; ++i) {
             size_t bad_index = 0;
@@ -1100,9 +1156,11 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out)
                 vpms_ud_check(&s->filt[i].ud, &bad_index) != VPMS_OK) {
                 s->filt[i].bad = 1;
             }
-            if (s->filt[i].bad) {
-                worst = VPMS_E_NOT_POSDEF;
-            }
+        }
+    }
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        if (s->filt[i].bad) {
+            worst = VPMS_E_NOT_POSDEF; /* every tick, not only at epochs */
         }
     }
 
@@ -1114,9 +1172,9 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out)
         }
     }
     nav_t b, t;
-    base_of(s, t_us, &b);
+    const int have_base = base_of(s, t_us, &b);
     nav_of(s, VPMS_IMU2, &t);
-    if (updated || k == 0u) {
+    if (updated && have_base) {
         refresh_output_cov(s, &b, &t);
         for (int i = 0; i < VPMS_N_IMU; ++i) {
             fill_report(s, i, &s->report[i]);
@@ -1125,7 +1183,17 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out)
     double d_e[3], disp[3], dyn[3];
     vpms_v3_sub(t.r, b.r, d_e);
     vpms_m3_tmul_v(CM3(b.a), d_e, disp);
-    (void)vpms_hp2_step(&s->hp, disp, dyn);
+    if (have_base) {
+        (void)vpms_hp2_step(&s->hp, disp, dyn);
+    } else {
+        /* no base yet: nothing to report, and the high-pass must not take a
+         * meaningless first sample as its steady state */
+        memset(&b, 0, sizeof b);
+        memset(&t, 0, sizeof t);
+        vpms_m3_identity(b.a);
+        vpms_v3_zero(disp);
+        vpms_v3_zero(dyn);
+    }
     s->tick = k + 1u;
 
     if (out != NULL) {
@@ -1169,7 +1237,11 @@ vpms_status_t vpms_run_tick(vpms_t *sys, const vpms_hal_t *hal, vpms_output_t *o
             continue;
         }
         for (uint32_t n = 0; hal->read_imu != NULL && n < VPMS_QUEUE_LEN; ++n) {
-            if (hal->read_imu(hal->ctx, i, due, &smp) != VPMS_OK) {
+            const vpms_status_t rs = hal->read_imu(hal->ctx, i, due, &smp);
+            if (rs == VPMS_E_FORMAT) {
+                continue; /* dropped (and counted) by the port: read on */
+            }
+            if (rs != VPMS_OK) {
                 break;
             }
             (void)vpms_push_imu(sys, i, &smp);
@@ -1177,14 +1249,22 @@ vpms_status_t vpms_run_tick(vpms_t *sys, const vpms_hal_t *hal, vpms_output_t *o
     }
     vpms_ds_sample_t ds;
     for (uint32_t n = 0; hal->read_ds != NULL && n < VPMS_QUEUE_LEN; ++n) {
-        if (hal->read_ds(hal->ctx, due, &ds) != VPMS_OK) {
+        const vpms_status_t rs = hal->read_ds(hal->ctx, due, &ds);
+        if (rs == VPMS_E_FORMAT) {
+            continue;
+        }
+        if (rs != VPMS_OK) {
             break;
         }
         (void)vpms_push_ds(sys, &ds);
     }
     vpms_ns_sample_t ns;
     for (uint32_t n = 0; hal->read_ns != NULL && n < VPMS_QUEUE_LEN; ++n) {
-        if (hal->read_ns(hal->ctx, due, &ns) != VPMS_OK) {
+        const vpms_status_t rs = hal->read_ns(hal->ctx, due, &ns);
+        if (rs == VPMS_E_FORMAT) {
+            continue;
+        }
+        if (rs != VPMS_OK) {
             break;
         }
         (void)vpms_push_ns(sys, &ns);

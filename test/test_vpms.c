@@ -31,6 +31,7 @@ typedef struct {
     int64_t ds_outlier_us;       /* time stamp of the sample moved by ds_outlier_m (-1: none) */
     double ds_outlier_m;
     int64_t ds_drop_from_us, ds_drop_to_us; /* DS samples in [from, to) are lost */
+    int64_t ns_delay_us;         /* NS samples reach the library this much later */
     /* configuration */
     vpms_correction_t correction;
     int use_imu1;
@@ -72,7 +73,7 @@ static vpms_status_t f_imu(void *c, int w, int64_t up, vpms_imu_sample_t *s)
 static vpms_status_t f_ns(void *c, int64_t up, vpms_ns_sample_t *s)
 {
     fault_ctx_t *f = c;
-    return f->inner->read_ns(f->inner->ctx, up, s);
+    return f->inner->read_ns(f->inner->ctx, up - f->opts->ns_delay_us, s);
 }
 static vpms_status_t f_ds(void *c, int64_t up, vpms_ds_sample_t *s)
 {
@@ -260,6 +261,14 @@ static void test_config_validate(void **state)
     assert_int_equal(vpms_config_validate(&c, &bad), VPMS_E_CONFIG);
     assert_string_equal(bad, "init[0].dr_sigma_m");
     c = cfg;
+    c.ds_rate_hz = 200; /* faster than the 100 Hz filter: samples between epochs would be lost */
+    assert_int_equal(vpms_config_validate(&c, &bad), VPMS_E_CONFIG);
+    assert_string_equal(bad, "ds_rate_hz");
+    c = cfg;
+    c.imu[0].max_rate_rad_s = 95.0; /* beyond 0.9 x the mechanisation's limit */
+    assert_int_equal(vpms_config_validate(&c, &bad), VPMS_E_CONFIG);
+    assert_string_equal(bad, "imu[0].max_rate_rad_s");
+    c = cfg;
     c.phi_order = 0;
     assert_int_equal(vpms_config_validate(&c, &bad), VPMS_E_CONFIG);
     assert_string_equal(bad, "phi_order");
@@ -339,6 +348,17 @@ static void test_bad_samples_rejected_and_counted(void **state)
     assert_int_equal(sim_ns_sample(&g_sc, 0, &ns), VPMS_OK);
     ns.a_ns_to_ecef[0][0] = 2.0;
     assert_int_equal(vpms_push_ns(&g_sys, &ns), VPMS_E_RANGE);
+    vpms_ns_sample_t mirrored;
+    assert_int_equal(sim_ns_sample(&g_sc, 100000, &mirrored), VPMS_OK);
+    for (int j = 0; j < 3; ++j) {
+        mirrored.a_ns_to_ecef[2][j] = -mirrored.a_ns_to_ecef[2][j]; /* det = -1 */
+    }
+    assert_int_equal(vpms_push_ns(&g_sys, &mirrored), VPMS_E_RANGE);
+    mirrored.a_ns_to_ecef[0][0] = ns.a_ns_to_ecef[0][0];
+    vpms_ns_sample_t far;
+    assert_int_equal(sim_ns_sample(&g_sc, 200000, &far), VPMS_OK);
+    far.t_us = INT64_MIN + 5; /* would overflow time differences */
+    assert_int_equal(vpms_push_ns(&g_sys, &far), VPMS_E_TIME);
 
     /* Every rejection is counted, and nothing else changed: after restoring the
      * counters the whole object equals the copy taken before. */
@@ -351,7 +371,8 @@ static void test_bad_samples_rejected_and_counted(void **state)
     assert_int_equal(h2->accepted, 1);
     assert_int_equal(out.health[VPMS_SENSOR_DS].rejected_nonfinite, 1);
     assert_int_equal(out.health[VPMS_SENSOR_DS].rejected_range, 1);
-    assert_int_equal(out.health[VPMS_SENSOR_NS].rejected_range, 1);
+    assert_int_equal(out.health[VPMS_SENSOR_NS].rejected_range, 2);
+    assert_int_equal(out.health[VPMS_SENSOR_NS].rejected_time, 1);
     /* IMU1 got nothing for tick 0: missing, counted */
     assert_int_equal(out.health[VPMS_SENSOR_IMU1].missing, 1);
 
@@ -511,6 +532,32 @@ static void test_ds_dropout_coasts_and_recovers(void **state)
     assert_true(r.max_err_after_fault < 0.01);
 }
 
+/* An NS that reports 20 ms (20 ticks) late is still used: it is held and
+ * extrapolated from its own time stamp, never counted late. */
+static void test_ns_latency(void **state)
+{
+    (void)state;
+    run_opts_t o;
+    run_result_t r;
+    opts_default(&o);
+    o.duration_s = 30.0;
+    o.ns_delay_us = 20000;
+    run_scenario(&o, &r);
+    print_stats("NS 20 ms late", &r);
+    printf("  NS accepted %u late %u, DS accepted %u gated %u\n", r.health[VPMS_SENSOR_NS].accepted,
+           r.health[VPMS_SENSOR_NS].rejected_late, r.health[VPMS_SENSOR_DS].accepted,
+           r.health[VPMS_SENSOR_DS].rejected_gate);
+    assert_int_equal(r.step_errors, 0);
+    assert_int_equal(r.health[VPMS_SENSOR_NS].rejected_late, 0);
+    assert_true(r.health[VPMS_SENSOR_NS].accepted >= 300u);
+    /* the first 20 ms have no NS yet: two epochs without a measurement */
+    assert_true(r.health[VPMS_SENSOR_DS].accepted >= 2990u);
+    for (int k = 0; k < 3; ++k) {
+        assert_true(r.late.dyn_rms[k] < 0.004);
+        assert_true(r.late.vel_rms[k] < 0.003);
+    }
+}
+
 static void test_deterministic(void **state)
 {
     (void)state;
@@ -561,6 +608,7 @@ int main(void)
         cmocka_unit_test(test_open_loop_vs_closed),
         cmocka_unit_test(test_ds_outlier_rejected),
         cmocka_unit_test(test_ds_dropout_coasts_and_recovers),
+        cmocka_unit_test(test_ns_latency),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_without_imu1),
     };

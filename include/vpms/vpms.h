@@ -116,8 +116,10 @@ typedef struct {
     double acc_markov_tau_s;
     double acc_scale_sigma;
     double acc_mis_sigma_rad;
-    double max_rate_rad_s;       /**< larger |w| component is rejected (sensor range) */
-    double max_specific_force_mps2; /**< larger |f| component is rejected */
+    double max_rate_rad_s;       /**< larger |w| component is rejected (sensor range);
+                                      at most 0.9 x VPMS_MECH_OMEGA_LIMIT_RAD_S */
+    double max_specific_force_mps2; /**< larger |f| component is rejected; at most
+                                         0.9 x VPMS_MECH_ACCEL_LIMIT_M_S2 */
 } vpms_imu_spec_t;
 
 /** Displacement-sensor error specification (eq. 6.1), NS axes. */
@@ -157,8 +159,10 @@ typedef struct {
     int64_t t0_us;               /**< time stamp of tick 0 */
     uint32_t imu_rate_hz;        /**< mechanisation tick rate; default 1000 */
     uint32_t filter_divisor;     /**< Kalman updates every N ticks; default 10 (100 Hz) */
-    uint32_t ds_rate_hz;         /**< default 100; must divide imu_rate_hz */
-    uint32_t ns_rate_hz;         /**< default 10 */
+    uint32_t ds_rate_hz;         /**< default 100; its period must be a whole number
+                                      of filter periods (DS is used at Kalman epochs) */
+    uint32_t ns_rate_hz;         /**< nominal NS rate, default 10 (validated only: an NS
+                                      sample is used while younger than ns.max_age_s) */
     uint32_t phi_order;          /**< series order N of eq. 7.4; default 3; 1..6 */
     vpms_correction_t correction;/**< default closed loop (eq. 8.1) */
     int use_imu1;                /**< 1 (default): IMU1 + its filter; 0: NS is the base */
@@ -187,9 +191,11 @@ vpms_status_t vpms_config_validate(const vpms_config_t *cfg, const char **bad_fi
 typedef struct {
     uint32_t accepted;
     uint32_t rejected_nonfinite;
-    uint32_t rejected_range;
+    uint32_t rejected_range;     /**< out of range; for the DS also: its update could
+                                      not be processed (the step's status says why) */
     uint32_t rejected_time;      /**< out of order or duplicate time stamp */
-    uint32_t rejected_late;      /**< arrived after its tick was processed */
+    uint32_t rejected_late;      /**< arrived after its tick was processed (not for the
+                                      NS: it is held and extrapolated by its time stamp) */
     uint32_t rejected_gate;      /**< failed the innovation gate (DS, NS attitude); for the
                                       DS also: no NS within ns.max_age_s to form the
                                       measurement with (counted, not hidden) */
@@ -234,7 +240,7 @@ typedef struct {
  *  mechanisations and scratch (~50 KB) plus the sample queues (272 B per slot).
  *  src/vpms.c checks at compile time that the private state fits and that the
  *  reserve is not more than 4 KiB too large. */
-#define VPMS_SYSTEM_BYTES (51200u + 272u * (unsigned)VPMS_QUEUE_LEN)
+#define VPMS_SYSTEM_BYTES (52224u + 272u * (unsigned)VPMS_QUEUE_LEN)
 
 /** Opaque, caller-allocated system state (FreeRTOS StaticTask_t style). */
 typedef struct {
@@ -276,8 +282,11 @@ vpms_status_t vpms_push_ns(vpms_t *sys, const vpms_ns_sample_t *s);
  * filter_divisor ticks the Kalman time update, the DS/NS measurement updates
  * and the correction. Fills out (may be NULL).
  * @return VPMS_OK; VPMS_E_NULL; VPMS_E_STATE (not initialised);
- *         VPMS_E_NOT_POSDEF (a filter covariance went bad: reported, the
- *         system keeps running on the mechanisation).
+ *         VPMS_E_NOT_POSDEF on every tick once a filter has stopped: its
+ *         covariance failed its check, or a time update or a correction could
+ *         not be made; the system keeps running on the mechanisation. Else the
+ *         first error of this tick's steps (e.g. VPMS_E_RANGE from a correction
+ *         beyond the mechanisation's limits), the filter having been stopped.
  */
 vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out);
 
