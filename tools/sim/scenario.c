@@ -157,19 +157,20 @@
         5.0, 0.3, 0.5, 20.0                                                  \
     }
 
+/* Everything but the IMUs: the DS and NS, NS systematic errors (20 m, 0.1 m/s,
+ * attitude 0), initial alignment, site and attitude, geometry, vibration. Both
+ * presets share it: "same scenario, the IMUs replaced". */
+#define SCENARIO_COMMON                                                      \
+    COMMON_DS, COMMON_NS, 20.0, 0.1, 0.0, {1e-2, 0.05, 10.0},                \
+        55.97, 37.41, 190.0, 65.0, 0.8, -0.3,                                \
+        {0.0, 0.0, 1.1}, {0.0, 0.0, 9.6}, VIB_IMU1, VIB_IMU2
+
 const sim_preset_t sim_preset_paper = {
     "paper",
     "paper section 8: 0.3 deg/h, 0.001 m/s^2, DS 0.02 m, NS 20 m / 0.1 m/s",
     1000u, 10u, 100u, 10u,
     PAPER_IMU_SPEC,
-    COMMON_DS,
-    COMMON_NS,
-    20.0, 0.1, 0.0,
-    {1e-2, 0.05, 10.0},
-    55.97, 37.41, 190.0,
-    65.0, 0.8, -0.3,
-    {0.0, 0.0, 1.1}, {0.0, 0.0, 9.6},
-    VIB_IMU1, VIB_IMU2,
+    SCENARIO_COMMON,
 };
 
 const sim_preset_t sim_preset_tactical = {
@@ -177,14 +178,7 @@ const sim_preset_t sim_preset_tactical = {
     "tactical MEMS: ARW 0.15 deg/rt-h, 0.5 deg/h in-run, VRW 0.07 m/s/rt-h, 0.05 mg",
     1000u, 10u, 100u, 10u,
     TACTICAL_IMU_SPEC,
-    COMMON_DS,
-    COMMON_NS,
-    20.0, 0.1, 0.0,
-    {1e-2, 0.05, 10.0},
-    55.97, 37.41, 190.0,
-    65.0, 0.8, -0.3,
-    {0.0, 0.0, 1.1}, {0.0, 0.0, 9.6},
-    VIB_IMU1, VIB_IMU2,
+    SCENARIO_COMMON,
 };
 
 const sim_preset_t *sim_preset_find(const char *name)
