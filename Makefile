@@ -85,10 +85,13 @@ tests: $(TESTS) $(TOOLS)
 deps:
 	@sh tools/deps.sh
 
+# mk/*.mk (included at the end) extend check without editing this rule:
+#   CHECK_BUILD += targets built before the tests run
+#   CHECK_RUN   += cmocka binaries or *.sh scripts for tools/run-tests.sh
 check: deps
 	@$(MAKE) --no-print-directory cross
-	@$(MAKE) --no-print-directory tests lcm-tests can-dbc-check can-vm
-	@BUILD=$(BUILD) sh tools/run-tests.sh $(TESTS) $(LCM_TESTS) $(LCM_SCRIPTS) test/can/qemu-test.sh
+	@$(MAKE) --no-print-directory tests lcm-tests can-dbc-check can-vm $(CHECK_BUILD)
+	@BUILD=$(BUILD) sh tools/run-tests.sh $(TESTS) $(LCM_TESTS) $(LCM_SCRIPTS) test/can/qemu-test.sh $(CHECK_RUN)
 
 # Sanitizer build in its own tree so it never mixes objects with the normal one.
 # (The shell-driven LCM/CAN end-to-end tests stay in `check`: under ASan the
@@ -147,8 +150,9 @@ mc: $(BUILD)/vpms-sim
 # ---- Benchmarks (reports, not tests) -----------------------------------------
 # (LCM_BENCH is defined in the LCM section below; it is added as a
 # prerequisite there, since prerequisites expand when the rule is read.)
+# BENCH_EXTRA (mk/*.mk): more bench-protocol binaries (tools/bench/bench.h).
 bench: $(BENCHES)
-	@sh tools/bench.sh $(BUILD) $(BENCHES) $(LCM_BENCH)
+	@sh tools/bench.sh $(BUILD) $(BENCHES) $(LCM_BENCH) $(BENCH_EXTRA)
 
 clean:
 	rm -rf $(BUILD)
@@ -353,3 +357,7 @@ can-dbc-check: $(BUILD)/vpms-can-dbc
 check-can: $(CAN_TESTS) can-dbc-check can-vm
 	@sh tools/run-tests.sh $(CAN_TESTS)
 	@sh test/can/qemu-test.sh $(BUILD)
+
+# ---- Modules: one file per topic (target, faults, install, ...) ----------------
+# Each may add rules and extend CHECK_BUILD, CHECK_RUN, BENCH_EXTRA.
+-include $(sort $(wildcard mk/*.mk))

@@ -11,6 +11,10 @@ PKGS="$PKGS liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev pk
 # plotting for make demo (tools/plot_sim.py runs on Debian's /usr/bin/python3);
 # python3-venv for the pinned venv of tools/plot_lcm.py (tools/venv.sh, below)
 PKGS="$PKGS python3-matplotlib python3-numpy python3-venv"
+# Further lists, one per topic: tools/deps.d/*.txt (package names, # comments).
+for f in "$(dirname "$0")"/deps.d/*.txt; do
+    if [ -f "$f" ]; then PKGS="$PKGS $(sed 's/#.*//' "$f" | tr '\n' ' ')"; fi
+done
 
 missing=""
 for p in $PKGS; do
