@@ -25,7 +25,7 @@ HOST_CPPFLAGS := $(CPPFLAGS) -D_POSIX_C_SOURCE=200809L -Itools -Itools/sim -Ites
 
 CORE_SRCS := $(sort $(wildcard src/*.c))
 CORE_OBJS := $(CORE_SRCS:src/%.c=$(BUILD)/obj/src/%.o)
-SIM_SRCS  := $(sort $(wildcard tools/sim/*.c port/sim/*.c port/posix/*.c))
+SIM_SRCS  := $(sort $(wildcard tools/sim/*.c port/posix/*.c))
 SIM_OBJS  := $(SIM_SRCS:%.c=$(BUILD)/obj/%.o)
 TSUP_SRCS := $(sort $(wildcard test/support/*.c))
 TSUP_OBJS := $(TSUP_SRCS:%.c=$(BUILD)/obj/%.o)
@@ -33,7 +33,7 @@ TEST_SRCS := $(sort $(wildcard test/test_*.c))
 TESTS     := $(TEST_SRCS:test/%.c=$(BUILD)/test/%)
 BENCH_SRCS := $(sort $(wildcard tools/bench/bench_*.c))
 BENCHES   := $(BENCH_SRCS:tools/bench/%.c=$(BUILD)/bench/%)
-HDRS      := $(wildcard include/vpms/*.h)
+HDRS      := $(wildcard include/vpms/*.h src/*.h)
 TOOL_SRCS := $(sort $(wildcard tools/vpms-*.c))
 TOOLS     := $(TOOL_SRCS:tools/%.c=$(BUILD)/%)
 
@@ -175,9 +175,11 @@ LCM_GEN_OBJS  := $(LCM_GEN_C:%.c=%.o)
 LCM_PKG_CFLAGS := $(shell pkg-config --cflags lcm 2>/dev/null)
 LCM_PKG_LIBS  := $(shell pkg-config --libs lcm 2>/dev/null || echo -llcm)
 LCM_CPPFLAGS  := $(HOST_CPPFLAGS) -I$(LCM_GEN) $(LCM_PKG_CFLAGS)
+# port/lcm is what a real bench links; tools/lcm/lcm_{ref,stream} need the simulator.
 LCM_PORT_SRCS := $(sort $(wildcard port/lcm/*.c))
-LCM_PORT_OBJS := $(LCM_PORT_SRCS:port/lcm/%.c=$(BUILD)/lcm/obj/%.o)
-LCM_PORT_HDRS := $(wildcard port/lcm/*.h)
+LCM_SIMIO_SRCS := tools/lcm/lcm_ref.c tools/lcm/lcm_stream.c
+LCM_PORT_OBJS := $(LCM_PORT_SRCS:port/lcm/%.c=$(BUILD)/lcm/obj/%.o) $(LCM_SIMIO_SRCS:tools/lcm/%.c=$(BUILD)/lcm/obj/%.o)
+LCM_PORT_HDRS := $(wildcard port/lcm/*.h tools/lcm/*.h)
 LCMLIB        := $(BUILD)/libvpmslcm.a
 LCM_PROGS     := $(BUILD)/vpms-bench $(BUILD)/vpms-log2csv $(BUILD)/vpms-sim
 LCM_TEST_SRCS := $(sort $(wildcard test/lcm/test_*.c))
@@ -197,6 +199,9 @@ $(LCM_GEN)/%.o: $(LCM_GEN)/%.c $(LCM_GEN)/.stamp
 	$(CC) -std=c99 $(CFLAGS) $(LCM_PKG_CFLAGS) -I$(LCM_GEN) -c $< -o $@
 
 $(BUILD)/lcm/obj/%.o: port/lcm/%.c $(LCM_PORT_HDRS) $(HDRS) $(LCM_GEN)/.stamp
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) -c $< -o $@
+$(BUILD)/lcm/obj/%.o: tools/lcm/%.c $(LCM_PORT_HDRS) $(HDRS) $(LCM_GEN)/.stamp
 	@mkdir -p $(@D)
 	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) -c $< -o $@
 

@@ -124,7 +124,7 @@ static vpms_status_t check_imu(const vpms_imu_spec_t *s, int i, const char **bad
     CHECK(in_range(s->acc_scale_sigma, 0.0, 0.1), n[10]);
     CHECK(in_range(s->acc_mis_sigma_rad, 0.0, 0.1), n[11]);
     /* below 90 % of the mechanisation's limits: corrections never push an
-     * accepted sample past them (vpms.c) */
+     * accepted sample past them (sys_step.c) */
     CHECK(in_range(s->max_rate_rad_s, 1e-3, 0.9 * VPMS_MECH_OMEGA_LIMIT_RAD_S), n[12]);
     CHECK(in_range(s->max_specific_force_mps2, 1.0, 0.9 * VPMS_MECH_ACCEL_LIMIT_M_S2), n[13]);
     return VPMS_OK;

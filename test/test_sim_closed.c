@@ -1,4 +1,4 @@
-/* 30 s closed-loop paper scenario through the HAL (port/sim) with asserted
+/* 30 s closed-loop paper scenario through the HAL (tools/sim/sim_port) with asserted
  * error bounds, and byte-identical summary.json for the same seed. */
 #include <stdarg.h>
 #include <stddef.h>

@@ -44,7 +44,7 @@ import plot_sim  # noqa: E402  (sets the Agg backend)
 
 # The LCM port's default channel names: vlcm_channels_default() in
 # port/lcm/lcm_port.c (prefix "VPMS_" + OUTPUT, HEALTH) and the streamer's
-# truth channel in port/lcm/lcm_stream.c (prefix + TRUTH).
+# truth channel in tools/lcm/lcm_stream.c (prefix + TRUTH).
 DEFAULT_PREFIX = "VPMS_"
 SUFFIX_OUTPUT, SUFFIX_HEALTH, SUFFIX_TRUTH = "OUTPUT", "HEALTH", "TRUTH"
 MAX_TICK = 100000000            # as vpms-log2csv: larger ticks are dropped as bad

@@ -238,7 +238,7 @@ typedef struct {
 
 /** Bytes vpms_t reserves for the private system state: the filters, the
  *  mechanisations and scratch (~50 KB) plus the sample queues (272 B per slot).
- *  src/vpms.c checks at compile time that the private state fits and that the
+ *  src/sys_init.c checks at compile time that the private state fits and that the
  *  reserve is not more than 4 KiB too large. */
 #define VPMS_SYSTEM_BYTES (52224u + 272u * (unsigned)VPMS_QUEUE_LEN)
 

@@ -3,7 +3,7 @@
  * @brief The scenario's sensor frames on a CAN bus (issue 7): the producer
  *        behind `vpms-sim --can IFACE` / vpms-can-sim, with fault injection.
  *
- * Samples come from the simulator's own HAL port (port/sim) with exactly the
+ * Samples come from the simulator's own HAL port (tools/sim/sim_port) with exactly the
  * per-tick windows vpms_run_tick uses, so a consumer ticking in lockstep
  * (port/socketcan/can_runner.h) reproduces the offline run bit for bit.
  */

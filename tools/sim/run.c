@@ -1,4 +1,4 @@
-/* Monte Carlo driver: scenario -> HAL (port/sim) -> library -> statistics. */
+/* Monte Carlo driver: scenario -> HAL (tools/sim/sim_port) -> library -> statistics. */
 #include "sim/run.h"
 
 #include <math.h>

@@ -1,7 +1,7 @@
 /**
  * @file run.h
  * @brief Monte Carlo driver of the scenario: the library fed through the
- *        simulated HAL (port/sim), errors against the truth, statistics.
+ *        simulated HAL (tools/sim/sim_port), errors against the truth, statistics.
  *
  * Run i uses seed sim_run_seed(seed, i) = seed + i. Statistics:
  *  - "last window" = the last `stat_window_s` (default 50 s) of each run,

@@ -3,7 +3,7 @@
  * @brief Stream a simulated scenario's sensor samples (and its truth) over
  *        LCM: what `vpms-sim --lcm URL [--speed X]` runs.
  *
- * The samples are exactly those the offline simulator's port (port/sim)
+ * The samples are exactly those the offline simulator's port (tools/sim/sim_port)
  * generates for the same (preset, seed, duration): every sensor on its own
  * grid from t = 0 to n_ticks * P. Messages go out tick by tick: at tick k
  * (t_k = k P) first IMU1 and IMU2 at t_k, then every DS and NS sample with

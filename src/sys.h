@@ -1,0 +1,178 @@
+/*
+ * The system layer's private state and its internal calls (not public API: the
+ * application sees vpms_t only). One file per stage of the data flow
+ *
+ *   sys_intake.c   samples in: checks, queues, the sample of each tick
+ *   sys_step.c     the 1 kHz tick: mechanisation, epoch scheduling, HAL
+ *   sys_filter.c   the Kalman epoch: time update (prediction), scalar updates
+ *   aid_ns.c       NS aiding: NS extrapolation, IMU1 attitude and position
+ *   aid_ds.c       DS aiding: IMU2 position through DS + NS
+ *   sys_correct.c  correction: closed-loop feedback (eq. 8.1), open loop (eq. 7.9)
+ *   sys_output.c   outputs: eq. 8.2, their covariance, the filter reports
+ *   sys_init.c     set-up
+ */
+#ifndef VPMS_SRC_SYS_H
+#define VPMS_SRC_SYS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "vpms/errmodel.h"
+#include "vpms/hpf.h"
+#include "vpms/mech.h"
+#include "vpms/ud.h"
+#include "vpms/vmath.h"
+#include "vpms/vpms.h"
+
+#define SYS_MAGIC 0x56504d53u /* "VPMS" */
+/* C99 does not convert double (*)[3] to const double (*)[3] implicitly. */
+#define CM3(m) ((const double (*)[3])(m))
+#define N_MAX VPMS_EM_N_MAX
+#define WORK_LEN (VPMS_UD_WORK_LEN(VPMS_EM_N_MAX, VPMS_EM_NA, VPMS_EM_QW) + 3u * VPMS_EM_N_MAX)
+
+/* Fixed-capacity ring (one index helper, typed storage in the owner). */
+typedef struct {
+    uint32_t head;  /* index of the oldest element */
+    uint32_t count;
+} ring_t;
+
+/* One filter. */
+typedef struct {
+    vpms_em_kind_t kind;
+    size_t n;
+    vpms_em_model_t model;
+    vpms_em_estimates_t est;   /* closed loop: accumulated sensor-error estimates */
+    vpms_em_accum_t acc;       /* linearisation point of the current interval */
+    vpms_em_disc_t disc;       /* Phi, Gamma, Q1 of the last interval */
+    vpms_ud_t ud;
+    double ud_store[VPMS_UD_PACKED_LEN(N_MAX)];
+    double dx[N_MAX];          /* open loop: the state estimate (internal order) */
+    double nav_dx[VPMS_EM_NA]; /* open loop: theta, dU, dR of dx carried tick by tick */
+    vpms_em_estimates_t open_est; /* open loop: the sensor-error part of dx, in physical form */
+    double last_dr[3];         /* closed loop: the last position correction fed back */
+    double innov[3], nis[3];
+    int bad;                   /* covariance failed its check: updates stopped */
+} filt_t;
+
+/* The system. */
+struct vpms_sys {
+    uint32_t magic;
+    vpms_config_t cfg;
+    int64_t period_us;
+    uint64_t tick;                       /* next tick to process */
+    vpms_imu_sample_t imu_q[VPMS_N_IMU][VPMS_QUEUE_LEN];
+    vpms_ds_sample_t ds_q[VPMS_QUEUE_LEN];
+    vpms_ns_sample_t ns_q[VPMS_QUEUE_LEN];
+    ring_t ring[VPMS_N_SENSORS];
+    int64_t last_push_us[VPMS_N_SENSORS];
+    int pushed_any[VPMS_N_SENSORS];
+    vpms_imu_sample_t held[VPMS_N_IMU];  /* last accepted sample: held when one is missing */
+    int have_held[VPMS_N_IMU];
+    vpms_mech_t mech[VPMS_N_IMU];
+    filt_t filt[VPMS_N_IMU];
+    double work[WORK_LEN];               /* shared scratch: the filters run one after another */
+    double ud_snapshot[VPMS_UD_PACKED_LEN(N_MAX)]; /* restore point for a gated measurement */
+    vpms_hp2_t hp;
+    vpms_ns_sample_t ns;                 /* latest accepted NS sample */
+    double ns_rate_ecef[3];              /* NS attitude rate from its last two samples, rad/s */
+    double a_m1_at_ns[3][3];             /* IMU1 attitude when it arrived */
+    int have_ns;
+    int ns_fresh;                        /* an NS sample arrived since the last epoch */
+    vpms_ds_sample_t ds;                 /* DS sample of the current epoch */
+    int have_ds;
+    vpms_sensor_health_t health[VPMS_N_SENSORS];
+    /* covariances of the outputs, refreshed at each filter update */
+    double dispvel_cov[6][6];
+    double acc_var[3];
+    vpms_filter_report_t report[VPMS_N_IMU];
+};
+
+/* Navigation solution of one IMU as corrected: closed loop it is the
+ * mechanisation; open loop eq. 7.9 applies the estimate. */
+typedef struct {
+    double a[3][3];
+    double r[3], u[3], du[3];
+} nav_t;
+
+static inline struct vpms_sys *sys_priv(vpms_t *s)
+{
+    return (struct vpms_sys *)(void *)s->opaque.bytes;
+}
+static inline const struct vpms_sys *sys_cpriv(const vpms_t *s)
+{
+    return (const struct vpms_sys *)(const void *)s->opaque.bytes;
+}
+
+/* Time stamp of tick k. */
+static inline int64_t sys_tick_time_us(const struct vpms_sys *s, uint64_t k)
+{
+    return s->cfg.t0_us + (int64_t)k * s->period_us;
+}
+
+/* Length of one filter interval, s. */
+static inline double sys_filter_step_s(const struct vpms_sys *s)
+{
+    return (double)s->cfg.filter_divisor / (double)s->cfg.imu_rate_hz;
+}
+
+/* Whether filter `which` exists in this configuration. */
+static inline int sys_has_imu(const struct vpms_sys *s, int which)
+{
+    return which == VPMS_IMU2 || s->cfg.use_imu1;
+}
+
+/* ---- sys_intake.c: samples of the tick ---- */
+/* The IMU sample of tick time t: the due one, else the held one (counted
+ * missing), else a stationary-Earth sample at the current attitude. */
+void sys_imu_sample_for_tick(struct vpms_sys *s, int which, int64_t t_us, double w[3], double f[3]);
+/* Take every NS sample due by tick time t (the latest is kept in s->ns). */
+void sys_ns_for_tick(struct vpms_sys *s, int64_t t_us);
+/* The DS sample of the epoch at t into s->ds / s->have_ds (a missing expected
+ * one is counted). */
+void sys_ds_for_epoch(struct vpms_sys *s, int64_t t_us);
+
+/* ---- sys_filter.c: the Kalman epoch ---- */
+/* One Kalman epoch at tick time t: time update (when due), the NS and DS
+ * aiding of this epoch with their corrections. *worst takes any failure. */
+void sys_filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, vpms_status_t *worst);
+/* Vector measurement (z, h, l1) through decorrelated, gated scalar updates;
+ * dx in/out (internal order). *gated: rejected by the gate (U-D restored). */
+vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3][N_MAX],
+                          double l1[3][3], double dx[N_MAX], int *gated);
+/* The filter's dx before an update: zero (closed loop) or its open-loop estimate. */
+void sys_dx_prior(const struct vpms_sys *s, const filt_t *f, double dx[N_MAX]);
+
+/* ---- aid_ns.c, aid_ds.c: aiding sources ---- */
+/* Whether the NS sample held is young enough at t for a measurement. */
+int sys_ns_usable(const struct vpms_sys *s, int64_t t_us);
+/* NS position and attitude extrapolated to t, from NS data only. */
+void sys_ns_at(const struct vpms_sys *s, int64_t t_us, double r_n[3], double a_ns[3][3]);
+/* IMU1 attitude from the NS attitude (when an NS sample is fresh). */
+void sys_aid_ns_attitude(struct vpms_sys *s, vpms_status_t *worst);
+/* IMU1 position from the NS; r_k1c receives the corrected lever arm R_K1 used
+ * by the DS aiding. */
+void sys_aid_ns_position(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3],
+                         double r_k1c[3], vpms_status_t *worst);
+/* IMU2 position from DS + NS (when this epoch has a DS sample). */
+void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3],
+                const double r_k1c[3], vpms_status_t *worst);
+/* Apply an accepted update dx of filter `which`: closed loop feed it back,
+ * open loop keep it as the estimate. */
+vpms_status_t sys_apply_update(struct vpms_sys *s, int which, double dx[N_MAX]);
+
+/* ---- sys_correct.c: correction ---- */
+/* Closed loop: feed dx back into the mechanisation and the estimates (eq. 8.1). */
+vpms_status_t sys_feedback(struct vpms_sys *s, int which, double dx[N_MAX]);
+/* Open loop: after an epoch, the estimate's navigation and sensor parts. */
+void sys_open_loop_after_epoch(struct vpms_sys *s);
+/* Open loop: carry the navigation estimate one tick. */
+void sys_propagate_nav_dx(struct vpms_sys *s, int which);
+/* The corrected navigation solution of one IMU. */
+void sys_nav_of(const struct vpms_sys *s, int which, nav_t *nv);
+
+/* ---- sys_output.c: outputs ---- */
+/* The outputs of tick k at t (eq. 8.2, the high-pass, their covariance and the
+ * filter reports after an update); out may be NULL (the high-pass still runs). */
+void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out);
+
+#endif /* VPMS_SRC_SYS_H */

@@ -1,0 +1,150 @@
+/*
+ * Correction. Closed loop (eq. 8.1, default): each accepted update K z is fed
+ * back into the mechanisation and the sensor-error estimates, and the filter's
+ * error state returns to zero. Open loop (eq. 7.9): the estimate is kept and
+ * applied to the uncorrected mechanisation's outputs, its navigation part
+ * carried tick by tick between epochs.
+ */
+#include <string.h>
+
+#include "sys.h"
+#include "vpms/geodesy.h"
+
+vpms_status_t sys_feedback(struct vpms_sys *s, int which, double dx[N_MAX])
+{
+    filt_t *f = &s->filt[which];
+    /* U-D already holds the update; if the correction cannot be applied the
+     * filter's "error is zero" premise is false: mark it failed (below). */
+    vpms_status_t st = vpms_mech_correct(&s->mech[which], &dx[VPMS_EM_THETA], &dx[VPMS_EM_DU],
+                                         &dx[VPMS_EM_DR]);
+    if (st == VPMS_OK) {
+        st = vpms_em_apply_correction(&f->est, dx);
+    }
+    if (st != VPMS_OK) {
+        f->bad = 1;
+        return st;
+    }
+    vpms_v3_copy(&dx[VPMS_EM_DR], f->last_dr);
+    if (which == VPMS_IMU1) {
+        /* IMU1's attitude at the NS sample is compared with the NS attitude at
+         * the next epoch (attitude_update): it takes the correction too. */
+        double rot[3][3], a[3][3];
+        vpms_m3_exp(&dx[VPMS_EM_THETA], rot);
+        vpms_m3_mul(CM3(rot), CM3(s->a_m1_at_ns), a);
+        vpms_m3_copy(CM3(a), s->a_m1_at_ns);
+    }
+    return st;
+}
+
+vpms_status_t sys_apply_update(struct vpms_sys *s, int which, double dx[N_MAX])
+{
+    if (s->cfg.correction == VPMS_CLOSED_LOOP) {
+        return sys_feedback(s, which, dx);
+    }
+    memcpy(s->filt[which].dx, dx, sizeof(double) * N_MAX);
+    return VPMS_OK;
+}
+
+void sys_open_loop_after_epoch(struct vpms_sys *s)
+{
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        filt_t *f = &s->filt[i];
+        memcpy(f->nav_dx, f->dx, sizeof f->nav_dx);
+        if (vpms_em_estimates_init(&f->open_est, &f->model) == VPMS_OK) {
+            (void)vpms_em_apply_correction(&f->open_est, f->dx);
+        }
+    }
+}
+
+/* Open loop: the estimated errors of the IMU's current sample, eq. 5.1's
+ * sys + stoc + dK * raw for gyro and accelerometer (body axes). */
+static void open_sensor_err(const struct vpms_sys *s, int which, double dw[3], double dn[3])
+{
+    const filt_t *f = &s->filt[which];
+    const vpms_mech_t *m = &s->mech[which];
+    double wc[3], nc[3];
+    if (vpms_em_correct_imu(&f->open_est, m->omega_body, m->n_body, wc, nc) != VPMS_OK) {
+        vpms_v3_zero(dw);
+        vpms_v3_zero(dn);
+        return;
+    }
+    vpms_v3_sub(m->omega_body, wc, dw);
+    vpms_v3_sub(m->n_body, nc, dn);
+}
+
+/*
+ * Open loop: the navigation part of the estimate, carried from the last Kalman
+ * epoch to the current tick by eq. 5.1 (Euler, one IMU tick): the
+ * uncorrected mechanisation drifts by metres per second within minutes, and
+ * an estimate held for a whole filter step would leave a 100 Hz sawtooth in
+ * the corrected outputs.
+ */
+void sys_propagate_nav_dx(struct vpms_sys *s, int which)
+{
+    filt_t *f = &s->filt[which];
+    const vpms_mech_t *m = &s->mech[which];
+    const double T = m->dt_s;
+    double *th = &f->nav_dx[VPMS_EM_THETA], *du = &f->nav_dx[VPMS_EM_DU], *dr = &f->nav_dx[VPMS_EM_DR];
+    double u[3], dw[3], dn[3], adw[3], adn[3], f_e[3], c1[3], c2[3], c3[3], ir[3];
+    vpms_geo_earth_rate_ecef(u);
+    open_sensor_err(s, which, dw, dn);
+    vpms_m3_mul_v(CM3(m->a_body_to_ecef), dw, adw);
+    vpms_m3_mul_v(CM3(m->a_body_to_ecef), dn, adn);
+    vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, f_e);
+    vpms_v3_cross(u, th, c1);   /* u x theta */
+    vpms_v3_cross(u, du, c2);   /* u x dU */
+    vpms_v3_cross(f_e, th, c3); /* [f x] theta */
+    const double rn = vpms_v3_norm(m->r_ecef);
+    const double w02 = VPMS_WGS84_GM / (rn * rn * rn);
+    vpms_v3_scale(m->r_ecef, 1.0 / rn, ir);
+    const double dr_r = vpms_v3_dot(dr, ir);
+    for (int k = 0; k < 3; ++k) {
+        const double grad = -w02 * (dr[k] - 3.0 * dr_r * ir[k]);
+        dr[k] += T * du[k];
+        du[k] += T * (-2.0 * c2[k] + adn[k] + c3[k] + grad);
+        th[k] += T * (-c1[k] - adw[k]);
+    }
+}
+
+void sys_nav_of(const struct vpms_sys *s, int which, nav_t *nv)
+{
+    const vpms_mech_t *m = &s->mech[which];
+    vpms_m3_copy(CM3(m->a_body_to_ecef), nv->a);
+    vpms_v3_copy(m->r_ecef, nv->r);
+    vpms_v3_copy(m->u_ecef, nv->u);
+    vpms_v3_copy(m->du_ecef, nv->du);
+    if (s->cfg.correction != VPMS_OPEN_LOOP) {
+        return;
+    }
+    const double *nav = s->filt[which].nav_dx;
+    const double *th = &nav[VPMS_EM_THETA];
+    double k[3][3], ea[3][3];
+    vpms_m3_skew(th, k);
+    vpms_m3_mul(CM3(k), CM3(m->a_body_to_ecef), ea);
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            nv->a[i][j] += ea[i][j];            /* A-hat = (E + K_theta) A_C */
+        }
+        nv->r[i] -= nav[VPMS_EM_DR + i];
+        nv->u[i] -= nav[VPMS_EM_DU + i];
+    }
+    /* dU-hat' = dU_C' - d(dU)/dt, the dU row of eq. 5.1 at the estimate
+     * (accelerometer and gravity-gradient parts; the Coriolis and tilt terms). */
+    double u_e[3], c[3], f_e[3], tf[3];
+    vpms_geo_earth_rate_ecef(u_e);
+    vpms_v3_cross(u_e, &nav[VPMS_EM_DU], c);
+    vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, f_e);
+    vpms_v3_cross(th, f_e, tf);
+    double dw[3], dn[3], adn[3];
+    open_sensor_err(s, which, dw, dn);
+    vpms_m3_mul_v(CM3(m->a_body_to_ecef), dn, adn);
+    double rn = vpms_v3_norm(m->r_ecef);
+    double w02 = VPMS_WGS84_GM / (rn * rn * rn);
+    double ir[3], dr_dot = 0.0;
+    vpms_v3_scale(m->r_ecef, 1.0 / rn, ir);
+    dr_dot = vpms_v3_dot(&nav[VPMS_EM_DR], ir);
+    for (int i = 0; i < 3; ++i) {
+        double grad = -w02 * (nav[VPMS_EM_DR + i] - 3.0 * dr_dot * ir[i]);
+        nv->du[i] += 2.0 * c[i] - adn[i] + tf[i] - grad;
+    }
+}

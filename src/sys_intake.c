@@ -1,0 +1,253 @@
+/*
+ * Samples in: each push is checked (finite, in range, in time order, not late,
+ * queue not full) and queued per sensor, or counted as rejected; each tick then
+ * takes the sample due in its window [t - P/2, t + P - P/2).
+ */
+#include <math.h>
+
+#include "sys.h"
+#include "vpms/geodesy.h"
+
+static uint32_t ring_slot(const ring_t *r, uint32_t i) { return (r->head + i) % VPMS_QUEUE_LEN; }
+static uint32_t ring_push_slot(ring_t *r)
+{
+    uint32_t slot = ring_slot(r, r->count);
+    r->count++;
+    return slot;
+}
+static void ring_pop(ring_t *r)
+{
+    r->head = (r->head + 1u) % VPMS_QUEUE_LEN;
+    r->count--;
+}
+
+/* ---- push ------------------------------------------------------------------ */
+
+/* Time stamps are accepted within this span around t0, so that no time
+ * difference the system forms can overflow int64 (+-2^61 us is 73 000 years). */
+#define TIME_SPAN_US ((int64_t)1 << 61)
+
+/* Common time checks: strictly after the previous sample of this sensor, and not
+ * older than the tick already processed (half a period of tolerance). */
+static vpms_status_t check_time(struct vpms_sys *s, vpms_sensor_t id, int64_t t_us)
+{
+    vpms_sensor_health_t *h = &s->health[id];
+    if (t_us < s->cfg.t0_us - TIME_SPAN_US || t_us > s->cfg.t0_us + TIME_SPAN_US ||
+        (s->pushed_any[id] && t_us <= s->last_push_us[id])) {
+        h->rejected_time++;
+        return VPMS_E_TIME;
+    }
+    /* Late: its tick [t_k - P/2, t_k + P - P/2) is already processed. The NS is
+     * exempt: it is held and extrapolated from its own time stamp (sys_ns_at), so
+     * a latency of a few ticks costs nothing (its age is checked instead). */
+    if (id != VPMS_SENSOR_NS && t_us < sys_tick_time_us(s, s->tick) - s->period_us / 2) {
+        h->rejected_late++;
+        return VPMS_E_TIME;
+    }
+    if (s->ring[id].count >= VPMS_QUEUE_LEN) {
+        h->rejected_full++;
+        return VPMS_E_FULL;
+    }
+    return VPMS_OK;
+}
+
+static void note_push(struct vpms_sys *s, vpms_sensor_t id, int64_t t_us)
+{
+    s->pushed_any[id] = 1;
+    s->last_push_us[id] = t_us;
+}
+
+vpms_status_t vpms_push_imu(vpms_t *sys, int which, const vpms_imu_sample_t *smp)
+{
+    if (sys == NULL || smp == NULL) {
+        return VPMS_E_NULL;
+    }
+    struct vpms_sys *s = sys_priv(sys);
+    if (s->magic != SYS_MAGIC) {
+        return VPMS_E_STATE;
+    }
+    if (which != VPMS_IMU1 && which != VPMS_IMU2) {
+        return VPMS_E_RANGE;
+    }
+    if (which == VPMS_IMU1 && !s->cfg.use_imu1) {
+        return VPMS_E_STATE; /* configured without IMU1: nothing would consume it */
+    }
+    vpms_sensor_t id = (which == VPMS_IMU1) ? VPMS_SENSOR_IMU1 : VPMS_SENSOR_IMU2;
+    vpms_sensor_health_t *h = &s->health[id];
+    if (!vpms_v3_isfinite(smp->w_body_rad_s) || !vpms_v3_isfinite(smp->f_body_mps2)) {
+        h->rejected_nonfinite++;
+        return VPMS_E_NONFINITE;
+    }
+    const vpms_imu_spec_t *spec = &s->cfg.imu[which];
+    for (int k = 0; k < 3; ++k) {
+        if (fabs(smp->w_body_rad_s[k]) > spec->max_rate_rad_s ||
+            fabs(smp->f_body_mps2[k]) > spec->max_specific_force_mps2) {
+            h->rejected_range++;
+            return VPMS_E_RANGE;
+        }
+    }
+    vpms_status_t st = check_time(s, id, smp->t_us);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    s->imu_q[which][ring_push_slot(&s->ring[id])] = *smp;
+    note_push(s, id, smp->t_us);
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_push_ds(vpms_t *sys, const vpms_ds_sample_t *smp)
+{
+    if (sys == NULL || smp == NULL) {
+        return VPMS_E_NULL;
+    }
+    struct vpms_sys *s = sys_priv(sys);
+    if (s->magic != SYS_MAGIC) {
+        return VPMS_E_STATE;
+    }
+    vpms_sensor_health_t *h = &s->health[VPMS_SENSOR_DS];
+    if (!vpms_v3_isfinite(smp->r_k2_ns_m)) {
+        h->rejected_nonfinite++;
+        return VPMS_E_NONFINITE;
+    }
+    for (int k = 0; k < 3; ++k) {
+        if (fabs(smp->r_k2_ns_m[k]) > s->cfg.ds.max_range_m) {
+            h->rejected_range++;
+            return VPMS_E_RANGE;
+        }
+    }
+    vpms_status_t st = check_time(s, VPMS_SENSOR_DS, smp->t_us);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    s->ds_q[ring_push_slot(&s->ring[VPMS_SENSOR_DS])] = *smp;
+    note_push(s, VPMS_SENSOR_DS, smp->t_us);
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_push_ns(vpms_t *sys, const vpms_ns_sample_t *smp)
+{
+    if (sys == NULL || smp == NULL) {
+        return VPMS_E_NULL;
+    }
+    struct vpms_sys *s = sys_priv(sys);
+    if (s->magic != SYS_MAGIC) {
+        return VPMS_E_STATE;
+    }
+    vpms_sensor_health_t *h = &s->health[VPMS_SENSOR_NS];
+    if (!vpms_v3_isfinite(smp->r_ecef_m) || !vpms_v3_isfinite(smp->u_ecef_mps) ||
+        !vpms_m3_isfinite(CM3(smp->a_ns_to_ecef))) {
+        h->rejected_nonfinite++;
+        return VPMS_E_NONFINITE;
+    }
+    double rn = vpms_v3_norm(smp->r_ecef_m);
+    if (rn < VPMS_GEO_MIN_RADIUS_M || rn > VPMS_GEO_MAX_RADIUS_M ||
+        vpms_m3_orth_error(CM3(smp->a_ns_to_ecef)) > 1e-6 || vpms_m3_det(CM3(smp->a_ns_to_ecef)) <= 0.0 ||
+        vpms_v3_norm(smp->u_ecef_mps) > 1e4) {
+        h->rejected_range++;
+        return VPMS_E_RANGE;
+    }
+    vpms_status_t st = check_time(s, VPMS_SENSOR_NS, smp->t_us);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    s->ns_q[ring_push_slot(&s->ring[VPMS_SENSOR_NS])] = *smp;
+    note_push(s, VPMS_SENSOR_NS, smp->t_us);
+    return VPMS_OK;
+}
+
+/* ---- the samples of a tick --------------------------------------------------- */
+
+static int64_t front_time(const struct vpms_sys *s, vpms_sensor_t id)
+{
+    const ring_t *r = &s->ring[id];
+    uint32_t slot = r->head;
+    switch (id) {
+    case VPMS_SENSOR_IMU1: return s->imu_q[VPMS_IMU1][slot].t_us;
+    case VPMS_SENSOR_IMU2: return s->imu_q[VPMS_IMU2][slot].t_us;
+    case VPMS_SENSOR_DS: return s->ds_q[slot].t_us;
+    case VPMS_SENSOR_NS: return s->ns_q[slot].t_us;
+    default: return 0;
+    }
+}
+
+/* Pop samples older than the window of tick time t (counted late); return 1 and
+ * leave the due sample at the front if one lies in the window. */
+static int find_due(struct vpms_sys *s, vpms_sensor_t id, int64_t t_us)
+{
+    const int64_t half = s->period_us / 2;
+    ring_t *r = &s->ring[id];
+    while (r->count > 0u && front_time(s, id) < t_us - half) {
+        ring_pop(r);
+        s->health[id].rejected_late++;
+    }
+    return r->count > 0u && front_time(s, id) < t_us + (s->period_us - half);
+}
+
+void sys_imu_sample_for_tick(struct vpms_sys *s, int which, int64_t t_us, double w[3], double f[3])
+{
+    vpms_sensor_t id = (which == VPMS_IMU1) ? VPMS_SENSOR_IMU1 : VPMS_SENSOR_IMU2;
+    if (find_due(s, id, t_us)) {
+        s->held[which] = s->imu_q[which][s->ring[id].head];
+        s->have_held[which] = 1;
+        ring_pop(&s->ring[id]);
+        s->health[id].accepted++;
+    } else {
+        s->health[id].missing++;
+    }
+    if (s->have_held[which]) {
+        vpms_v3_copy(s->held[which].w_body_rad_s, w);
+        vpms_v3_copy(s->held[which].f_body_mps2, f);
+    } else {
+        /* No sample yet: what a perfect IMU at rest on the Earth would read. */
+        const vpms_mech_t *m = &s->mech[which];
+        double u[3], g_neg[3];
+        vpms_geo_earth_rate_ecef(u);
+        vpms_m3_tmul_v(CM3(m->a_body_to_ecef), u, w);
+        vpms_v3_scale(m->g_ecef, -1.0, g_neg);
+        vpms_m3_tmul_v(CM3(m->a_body_to_ecef), g_neg, f);
+    }
+}
+
+void sys_ns_for_tick(struct vpms_sys *s, int64_t t_us)
+{
+    /* Take every NS sample due by now; the latest is the one used. */
+    ring_t *r = &s->ring[VPMS_SENSOR_NS];
+    const int64_t limit = t_us + (s->period_us - s->period_us / 2);
+    for (uint32_t guard = 0; guard < VPMS_QUEUE_LEN && r->count > 0u; ++guard) {
+        if (front_time(s, VPMS_SENSOR_NS) >= limit) {
+            break;
+        }
+        const vpms_ns_sample_t *nx = &s->ns_q[r->head];
+        if (s->have_ns) {
+            /* Mean rotation rate of the NS axes over the last NS interval (ECS):
+             * exp(K_w dt) = A_new A_old^T. */
+            double d[3][3];
+            vpms_m3_mult(CM3(nx->a_ns_to_ecef), CM3(s->ns.a_ns_to_ecef), d);
+            vpms_m3_log(CM3(d), s->ns_rate_ecef);
+            vpms_v3_scale(s->ns_rate_ecef, 1e6 / (double)(nx->t_us - s->ns.t_us), s->ns_rate_ecef);
+        }
+        s->ns = *nx;
+        ring_pop(r);
+        s->have_ns = 1;
+        s->ns_fresh = 1;
+        s->health[VPMS_SENSOR_NS].accepted++;
+        if (s->cfg.use_imu1) {
+            vpms_m3_copy(CM3(s->mech[VPMS_IMU1].a_body_to_ecef), s->a_m1_at_ns);
+        }
+    }
+}
+
+void sys_ds_for_epoch(struct vpms_sys *s, int64_t t_us)
+{
+    /* expected when t is a multiple of the DS period */
+    s->have_ds = 0;
+    const int64_t ds_period_us = 1000000 / (int64_t)s->cfg.ds_rate_hz;
+    int ds_expected = ((t_us - s->cfg.t0_us) % ds_period_us) == 0;
+    if (find_due(s, VPMS_SENSOR_DS, t_us)) {
+        s->ds = s->ds_q[s->ring[VPMS_SENSOR_DS].head];
+        ring_pop(&s->ring[VPMS_SENSOR_DS]);
+        s->have_ds = 1;
+    } else if (ds_expected) {
+        s->health[VPMS_SENSOR_DS].missing++;
+    }
+}

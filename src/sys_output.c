@@ -1,0 +1,290 @@
+/*
+ * Outputs (eq. 8.2, IMU1 axes): the wing-tip displacement, velocity and
+ * acceleration relative to the base, the dynamic displacement (causal
+ * high-pass), their covariance from both filters, and the filter reports.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "sys.h"
+
+/* Covariance block P[idx][idx] from U-D without forming P (telemetry):
+ * P_block = sum_k D_k u_k u_k^T with u_k = (U(idx_a, k))_a, U_kk = 1 and
+ * U(i, k) = 0 for k < i. idx ascending, so the nonzero part of u_k is a
+ * prefix. Cost below n m (m + 1) / 2 multiply-adds, m <= COV_BLK. */
+#define COV_BLK 15
+static void cov_block(const vpms_ud_t *f, const int *idx, int m, double out[COV_BLK][COV_BLK])
+{
+    memset(out, 0, sizeof(double) * COV_BLK * COV_BLK);
+    int active = 0;
+    for (size_t k = 0; k < f->n; ++k) {
+        double u[COV_BLK];
+        const double d = f->ud[VPMS_UD_IDX(k, k)];
+        while (active < m && (size_t)idx[active] <= k) {
+            ++active;
+        }
+        for (int a = 0; a < active; ++a) {
+            const size_t i = (size_t)idx[a];
+            u[a] = (i < k) ? f->ud[VPMS_UD_IDX(i, k)] : 1.0;
+        }
+        for (int a = 0; a < active; ++a) {
+            const double du = d * u[a];
+            for (int b = a; b < active; ++b) {
+                out[a][b] += du * u[b];
+            }
+        }
+    }
+    for (int a = 0; a < m; ++a) {
+        for (int b = 0; b < a; ++b) {
+            out[a][b] = out[b][a];
+        }
+    }
+}
+
+/* Base (IMU1) solution; without IMU1 the NS stands in (eq. 8.2 with A_NS).
+ * @return 0 when there is no base yet (no IMU1 and no usable NS sample). */
+static int base_of(const struct vpms_sys *s, int64_t t_us, nav_t *nv)
+{
+    if (s->cfg.use_imu1) {
+        sys_nav_of(s, VPMS_IMU1, nv);
+        return 1;
+    }
+    memset(nv, 0, sizeof *nv);
+    if (!sys_ns_usable(s, t_us)) {
+        vpms_m3_identity(nv->a);
+        return 0;
+    }
+    double r_n[3], lever[3];
+    sys_ns_at(s, t_us, r_n, nv->a);
+    vpms_m3_mul_v(CM3(nv->a), s->cfg.r_k1_ns_m, lever);
+    vpms_v3_add(r_n, lever, nv->r);
+    vpms_v3_copy(s->ns.u_ecef_mps, nv->u);
+    return 1;
+}
+
+/* Output covariances from both filters (treated as independent): one 15-state
+ * block per filter (theta, dU, dR, accelerometer systematic and Markov). */
+static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *t)
+{
+    double p[VPMS_N_IMU][COV_BLK][COV_BLK];
+    memset(p, 0, sizeof p);
+    for (int w = 0; w < VPMS_N_IMU; ++w) {
+        if (w == VPMS_IMU1 && !s->cfg.use_imu1) {
+            continue;
+        }
+        const int sys = (w == VPMS_IMU1) ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
+        const int stoc = (w == VPMS_IMU1) ? VPMS_EM1_ACC_STOC : VPMS_EM2_ACC_STOC;
+        /* ascending internal indices (cov_block): the Markov states precede
+         * the constants */
+        const int idx[COV_BLK] = {0, 1, 2, 3, 4, 5, 6, 7, 8,
+                                  stoc, stoc + 1, stoc + 2, sys, sys + 1, sys + 2};
+        cov_block(&s->filt[w].ud, idx, COV_BLK, p[w]);
+    }
+    if (!s->cfg.use_imu1) {
+        /* the NS as base: its position noise and attitude sigma (its velocity
+         * error is not specified, so the velocity sigma leaves it out) */
+        const double va = s->cfg.ns.attitude_sigma_rad * s->cfg.ns.attitude_sigma_rad;
+        const double vr = s->cfg.ns.position_sigma_m * s->cfg.ns.position_sigma_m;
+        for (int k = 0; k < 3; ++k) {
+            p[VPMS_IMU1][VPMS_EM_THETA + k][VPMS_EM_THETA + k] = va;
+            p[VPMS_IMU1][VPMS_EM_DR + k][VPMS_EM_DR + k] = vr;
+        }
+    }
+    /* d = A1^T (R2 - R1): dd = A1^T (dR2 - dR1 - [D x] theta1), D = R2 - R1
+     * (A1_C^T = A1^T (E + K_theta1)); v likewise with U. J (6x9) in ECS over
+     * the first 9 states of each filter, then rotated into body1. */
+    double dpos[3], dvel[3], kd[3][3], kv[3][3];
+    vpms_v3_sub(t->r, b->r, dpos);
+    vpms_v3_sub(t->u, b->u, dvel);
+    vpms_m3_skew(dpos, kd);
+    vpms_m3_skew(dvel, kv);
+    double j1[6][9], j2[6][9];
+    memset(j1, 0, sizeof j1);
+    memset(j2, 0, sizeof j2);
+    for (int r = 0; r < 3; ++r) {
+        j2[r][6 + r] = 1.0;
+        j2[3 + r][3 + r] = 1.0;
+        j1[r][6 + r] = -1.0;
+        j1[3 + r][3 + r] = -1.0;
+        for (int c = 0; c < 3; ++c) {
+            j1[r][c] = -kd[r][c];
+            j1[3 + r][c] = -kv[r][c];
+        }
+    }
+    double cov_e[6][6], jp1[6][9], jp2[6][9];
+    for (int a = 0; a < 6; ++a) {
+        for (int j = 0; j < 9; ++j) {
+            double s1 = 0.0, s2 = 0.0;
+            for (int i = 0; i < 9; ++i) {
+                s1 += j1[a][i] * p[VPMS_IMU1][i][j];
+                s2 += j2[a][i] * p[VPMS_IMU2][i][j];
+            }
+            jp1[a][j] = s1;
+            jp2[a][j] = s2;
+        }
+    }
+    for (int a = 0; a < 6; ++a) {
+        for (int bb = 0; bb < 6; ++bb) {
+            double sum = 0.0;
+            for (int j = 0; j < 9; ++j) {
+                sum += jp1[a][j] * j1[bb][j] + jp2[a][j] * j2[bb][j];
+            }
+            cov_e[a][bb] = sum;
+        }
+    }
+    /* rotate: C = blkdiag(A1^T, A1^T) cov_e blkdiag(A1, A1) */
+    for (int a = 0; a < 6; ++a) {
+        for (int bb = 0; bb < 6; ++bb) {
+            double sum = 0.0;
+            for (int i = 0; i < 3; ++i) {
+                for (int j = 0; j < 3; ++j) {
+                    sum += b->a[i][a % 3] * cov_e[(a / 3) * 3 + i][(bb / 3) * 3 + j] * b->a[j][bb % 3];
+                }
+            }
+            s->dispvel_cov[a][bb] = sum;
+        }
+    }
+    /* acceleration: dU' = A dn + [f x] theta per IMU (accelerometer
+     * systematic + Markov, tilt), rotated into body1; the diagonal only. */
+    /* the accelerometers' white noise goes straight into U' (per-sample
+     * variance = density^2 x rate), both IMUs, isotropic */
+    double white = 0.0;
+    for (int w = 0; w < VPMS_N_IMU; ++w) {
+        if (w == VPMS_IMU2 || s->cfg.use_imu1) {
+            const double d = s->cfg.imu[w].acc_vrw_mps2_rthz;
+            white += d * d * (double)s->cfg.imu_rate_hz;
+        }
+    }
+    for (int k = 0; k < 3; ++k) {
+        s->acc_var[k] = white;
+    }
+    for (int w = 0; w < VPMS_N_IMU; ++w) {
+        if (w == VPMS_IMU1 && !s->cfg.use_imu1) {
+            continue;
+        }
+        const vpms_mech_t *m = &s->mech[w];
+        double fe[3], kf[3][3], jj[3][COV_BLK], jb[3][COV_BLK];
+        vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, fe);
+        vpms_m3_skew(fe, kf);
+        memset(jj, 0, sizeof jj);
+        for (int r = 0; r < 3; ++r) { /* columns: theta, (dU, dR: 0), Markov, systematic */
+            for (int c = 0; c < 3; ++c) {
+                jj[r][c] = kf[r][c];
+                jj[r][9 + c] = m->a_body_to_ecef[r][c];
+                jj[r][12 + c] = m->a_body_to_ecef[r][c];
+            }
+        }
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < COV_BLK; ++c) {
+                jb[r][c] = b->a[0][r] * jj[0][c] + b->a[1][r] * jj[1][c] + b->a[2][r] * jj[2][c];
+            }
+        }
+        for (int r = 0; r < 3; ++r) {
+            double sum = 0.0;
+            for (int i = 0; i < COV_BLK; ++i) {
+                double pj = 0.0;
+                for (int j = 0; j < COV_BLK; ++j) {
+                    pj += p[w][i][j] * jb[r][j];
+                }
+                sum += jb[r][i] * pj;
+            }
+            s->acc_var[r] += sum;
+        }
+    }
+}
+
+static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_t *rep)
+{
+    const filt_t *f = &s->filt[which];
+    double d[N_MAX];
+    memset(rep, 0, sizeof *rep);
+    if (which == VPMS_IMU1 && !s->cfg.use_imu1) {
+        return;
+    }
+    (void)vpms_ud_cov_diag(&f->ud, d);
+    const int i1 = (which == VPMS_IMU1);
+    const int gs = i1 ? VPMS_EM1_GYRO_SYS : VPMS_EM2_GYRO_SYS;
+    const int as = i1 ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
+    const int gm = i1 ? VPMS_EM1_GYRO_STOC : VPMS_EM2_GYRO_STOC;
+    const int am = i1 ? VPMS_EM1_ACC_STOC : VPMS_EM2_ACC_STOC;
+    const int gk = i1 ? VPMS_EM1_GYRO_SCALE : VPMS_EM2_GYRO_SCALE;
+    const int ak = i1 ? VPMS_EM1_ACC_SCALE : VPMS_EM2_ACC_SCALE;
+    const int xs = i1 ? VPMS_EM1_IS : VPMS_EM2_DS_SYS;
+    const int open = (s->cfg.correction == VPMS_OPEN_LOOP);
+    for (int k = 0; k < 3; ++k) {
+        if (open) {
+            rep->gyro_sys_rad_s[k] = f->dx[gs + k];
+            rep->acc_sys_mps2[k] = f->dx[as + k];
+            rep->gyro_stoc_rad_s[k] = f->dx[gm + k];
+            rep->acc_stoc_mps2[k] = f->dx[am + k];
+            rep->gyro_scale[k] = f->dx[gk + k];
+            rep->acc_scale[k] = f->dx[ak + k];
+            rep->extra_sys_m[k] = f->dx[xs + k];
+        } else {
+            rep->gyro_sys_rad_s[k] = f->est.gyro_sys_rad_s[k];
+            rep->acc_sys_mps2[k] = f->est.acc_sys_mps2[k];
+            rep->gyro_stoc_rad_s[k] = f->est.gyro_stoc_rad_s[k];
+            rep->acc_stoc_mps2[k] = f->est.acc_stoc_mps2[k];
+            rep->gyro_scale[k] = f->est.gyro_dk[k][k];
+            rep->acc_scale[k] = f->est.acc_dk[k][k];
+            rep->extra_sys_m[k] = i1 ? f->est.is_sys_m[k] : f->est.ds_sys_m[k];
+        }
+        rep->gyro_sys_sigma[k] = sqrt(d[gs + k]);
+        rep->acc_sys_sigma[k] = sqrt(d[as + k]);
+        rep->extra_sys_sigma[k] = sqrt(d[xs + k]);
+        rep->theta_sigma_rad[k] = sqrt(d[VPMS_EM_THETA + k]);
+        rep->vel_sigma_mps[k] = sqrt(d[VPMS_EM_DU + k]);
+        rep->pos_sigma_m[k] = sqrt(d[VPMS_EM_DR + k]);
+        rep->innovation_m[k] = f->innov[k];
+        rep->ins_pos_err_m[k] = open ? f->nav_dx[VPMS_EM_DR + k] : f->last_dr[k];
+        rep->nis[k] = f->nis[k];
+    }
+}
+
+void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out)
+{
+    nav_t b, t;
+    const int have_base = base_of(s, t_us, &b);
+    sys_nav_of(s, VPMS_IMU2, &t);
+    if (updated && have_base) {
+        refresh_output_cov(s, &b, &t);
+        for (int i = 0; i < VPMS_N_IMU; ++i) {
+            fill_report(s, i, &s->report[i]);
+        }
+    }
+    double d_e[3], disp[3], dyn[3];
+    vpms_v3_sub(t.r, b.r, d_e);
+    vpms_m3_tmul_v(CM3(b.a), d_e, disp);
+    if (have_base) {
+        (void)vpms_hp2_step(&s->hp, disp, dyn);
+    } else {
+        /* no base yet: nothing to report, and the high-pass must not take a
+         * meaningless first sample as its steady state */
+        memset(&b, 0, sizeof b);
+        memset(&t, 0, sizeof t);
+        vpms_m3_identity(b.a);
+        vpms_v3_zero(disp);
+        vpms_v3_zero(dyn);
+    }
+    if (out == NULL) {
+        return;
+    }
+    double v_e[3], a_e[3];
+    out->t_us = t_us;
+    out->tick = k;
+    out->filter_updated = updated;
+    vpms_v3_copy(disp, out->disp_body1_m);
+    vpms_v3_copy(dyn, out->dyn_disp_body1_m);
+    vpms_v3_sub(t.u, b.u, v_e);
+    vpms_m3_tmul_v(CM3(b.a), v_e, out->vel_body1_mps);
+    vpms_v3_sub(t.du, b.du, a_e);
+    vpms_m3_tmul_v(CM3(b.a), a_e, out->acc_body1_mps2);
+    memcpy(out->dispvel_cov, s->dispvel_cov, sizeof out->dispvel_cov);
+    for (int i = 0; i < 3; ++i) {
+        out->disp_sigma_m[i] = sqrt(s->dispvel_cov[i][i]);
+        out->vel_sigma_mps[i] = sqrt(s->dispvel_cov[3 + i][3 + i]);
+        out->acc_sigma_mps2[i] = sqrt(s->acc_var[i]);
+    }
+    memcpy(out->filter, s->report, sizeof out->filter);
+    memcpy(out->health, s->health, sizeof out->health);
+}
