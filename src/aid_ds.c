@@ -10,18 +10,18 @@
 void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3],
                 const double r_k1c[3], vpms_status_t *worst)
 {
-    if (!s->have_ds) {
+    if (!s->ep.have_ds) {
         return;
     }
     filt_t *f2 = &s->filt[VPMS_IMU2];
     if (f2->bad) {
-        s->health[VPMS_SENSOR_DS].rejected_gate++; /* no working filter to take it */
+        s->ep.health[VPMS_SENSOR_DS].rejected_gate++; /* no working filter to take it */
         return;
     }
     double z[3], h[3][N_MAX], l1[3][3], dx[N_MAX], r_k2c[3];
     int gated = 0;
-    vpms_status_t st = vpms_em_innovation_imu2(&f2->est, s->mech[VPMS_IMU2].r_ecef, r_n, a_ns,
-                                               s->ds.r_k2_ns_m, r_k1c, z, r_k2c);
+    vpms_status_t st = vpms_em_innovation_imu2(&f2->est, s->ep.mech[VPMS_IMU2].r_ecef, r_n, a_ns,
+                                               s->ep.ds.r_k2_ns_m, r_k1c, z, r_k2c);
     if (st == VPMS_OK) {
         st = vpms_em_measurement(&f2->model, a_ns, r_k2c, h, l1);
     }
@@ -30,14 +30,14 @@ void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3]
         st = sys_measure(s, f2, z, h, l1, dx, &gated);
     }
     if (st == VPMS_OK && gated) {
-        s->health[VPMS_SENSOR_DS].rejected_gate++;
+        s->ep.health[VPMS_SENSOR_DS].rejected_gate++;
     } else if (st == VPMS_OK) {
         st = sys_apply_update(s, VPMS_IMU2, dx);
     }
     if (st == VPMS_OK && !gated) {
-        s->health[VPMS_SENSOR_DS].accepted++;
+        s->ep.health[VPMS_SENSOR_DS].accepted++;
     } else if (st != VPMS_OK) {
-        s->health[VPMS_SENSOR_DS].rejected_range++; /* could not be processed */
+        s->ep.health[VPMS_SENSOR_DS].rejected_range++; /* could not be processed */
         *worst = st;
     }
 }

@@ -1,6 +1,6 @@
 /*
- * NS aiding: the NS held between its samples and extrapolated by its own time
- * stamp; IMU1's attitude measured by the NS attitude (beyond the paper, see
+ * NS aiding (on the epoch's copies, sys.h sys_epoch_t): the NS held between its
+ * samples and extrapolated by its own time stamp; IMU1's attitude measured by the NS attitude (beyond the paper, see
  * vpms_ns_spec_t) and IMU1's position by the NS position and the stored lever
  * arm R_K1 (the paper's z for IMU1, section 8).
  */
@@ -8,23 +8,24 @@
 
 #include "sys.h"
 
-int sys_ns_usable(const struct vpms_sys *s, int64_t t_us)
+int sys_ns_usable(const struct vpms_sys *s, const vpms_ns_sample_t *ns, int have, int64_t t_us)
 {
-    return s->have_ns && (double)(t_us - s->ns.t_us) * 1e-6 <= s->cfg.ns.max_age_s;
+    return have && (double)(t_us - ns->t_us) * 1e-6 <= s->cfg.ns.max_age_s;
 }
 
 /* Position with the NS velocity (issue 4), attitude with the NS's own mean rate
  * over its last interval. (IMU1's rotation would carry the fuselage flex
  * between the NS and IMU1 into the NS axes, in which the DS measures: a 3-12 Hz
  * modulation that the filter would read as information on the DS bias.) */
-void sys_ns_at(const struct vpms_sys *s, int64_t t_us, double r_n[3], double a_ns[3][3])
+void sys_ns_at(const vpms_ns_sample_t *ns, const double rate_ecef[3], int64_t t_us, double r_n[3],
+               double a_ns[3][3])
 {
-    double dt = (double)(t_us - s->ns.t_us) * 1e-6;
+    double dt = (double)(t_us - ns->t_us) * 1e-6;
     double phi[3], rot[3][3];
-    vpms_v3_axpy(s->ns.r_ecef_m, dt, s->ns.u_ecef_mps, r_n);
-    vpms_v3_scale(s->ns_rate_ecef, dt, phi);
+    vpms_v3_axpy(ns->r_ecef_m, dt, ns->u_ecef_mps, r_n);
+    vpms_v3_scale(rate_ecef, dt, phi);
     vpms_m3_exp(phi, rot);
-    vpms_m3_mul(CM3(rot), CM3(s->ns.a_ns_to_ecef), a_ns);
+    vpms_m3_mul(CM3(rot), CM3(ns->a_ns_to_ecef), a_ns);
 }
 
 /*
@@ -37,7 +38,7 @@ static vpms_status_t attitude_update(struct vpms_sys *s, filt_t *f)
 {
     double m[3][3], z[3], h[3][N_MAX], l1[3][3], dx[N_MAX];
     int gated = 0;
-    vpms_m3_mult(CM3(s->a_m1_at_ns), CM3(s->ns.a_ns_to_ecef), m);
+    vpms_m3_mult(CM3(s->ep.a_m1_at_ns), CM3(s->ep.ns.a_ns_to_ecef), m);
     z[0] = 0.5 * (m[1][2] - m[2][1]);
     z[1] = 0.5 * (m[2][0] - m[0][2]);
     z[2] = 0.5 * (m[0][1] - m[1][0]);
@@ -54,7 +55,7 @@ static vpms_status_t attitude_update(struct vpms_sys *s, filt_t *f)
         return st;
     }
     if (gated) {
-        s->health[VPMS_SENSOR_NS].rejected_gate++;
+        s->ep.health[VPMS_SENSOR_NS].rejected_gate++;
         return VPMS_OK;
     }
     return sys_apply_update(s, VPMS_IMU1, dx);
@@ -62,13 +63,13 @@ static vpms_status_t attitude_update(struct vpms_sys *s, filt_t *f)
 
 void sys_aid_ns_attitude(struct vpms_sys *s, vpms_status_t *worst)
 {
-    if (s->cfg.use_imu1 && !s->filt[VPMS_IMU1].bad && s->ns_fresh && s->cfg.ns.attitude_sigma_rad > 0.0) {
+    if (s->cfg.use_imu1 && !s->filt[VPMS_IMU1].bad && s->ep.ns_fresh && s->cfg.ns.attitude_sigma_rad > 0.0) {
         vpms_status_t st = attitude_update(s, &s->filt[VPMS_IMU1]);
         if (st != VPMS_OK) {
             *worst = st;
         }
     }
-    s->ns_fresh = 0;
+    s->ep.ns_fresh = 0;
 }
 
 /* IMU1: z = R_M1 - (R_N + A_NS (R_K1 - dR_IS)) */
@@ -82,7 +83,7 @@ void sys_aid_ns_position(struct vpms_sys *s, const double r_n[3], const double a
     filt_t *f = &s->filt[VPMS_IMU1];
     double z[3], h[3][N_MAX], l1[3][3], dx[N_MAX], r1[3];
     int gated = 0;
-    vpms_v3_copy(s->mech[VPMS_IMU1].r_ecef, r1);
+    vpms_v3_copy(s->ep.mech[VPMS_IMU1].r_ecef, r1);
     vpms_status_t st = vpms_em_innovation_imu1(&f->est, r1, r_n, a_ns, s->cfg.r_k1_ns_m, z);
     if (st == VPMS_OK) {
         st = vpms_em_measurement(&f->model, a_ns, NULL, h, l1);
@@ -92,7 +93,7 @@ void sys_aid_ns_position(struct vpms_sys *s, const double r_n[3], const double a
         st = sys_measure(s, f, z, h, l1, dx, &gated);
     }
     if (st == VPMS_OK && gated) {
-        s->health[VPMS_SENSOR_NS].rejected_gate++;
+        s->ep.health[VPMS_SENSOR_NS].rejected_gate++;
     } else if (st == VPMS_OK) {
         st = sys_apply_update(s, VPMS_IMU1, dx);
     }

@@ -50,6 +50,7 @@ void vpms_config_default(vpms_config_t *cfg)
     cfg->ds_rate_hz = 100;
     cfg->ns_rate_hz = 10;
     cfg->phi_order = 3;
+    cfg->epoch_apply_ticks = 0;        /* auto: filter_divisor / 2, at least 1 */
     cfg->correction = VPMS_CLOSED_LOOP;
     cfg->use_imu1 = 1;
     cfg->r_k1_ns_m[0] = 0.0;
@@ -150,6 +151,7 @@ vpms_status_t vpms_config_validate(const vpms_config_t *cfg, const char **bad_fi
           "ds_rate_hz");
     CHECK(cfg->ns_rate_hz >= 1u && cfg->ns_rate_hz <= cfg->imu_rate_hz, "ns_rate_hz");
     CHECK(cfg->phi_order >= 1u && cfg->phi_order <= 6u, "phi_order");
+    CHECK(cfg->epoch_apply_ticks <= cfg->filter_divisor, "epoch_apply_ticks");
     CHECK(cfg->correction == VPMS_CLOSED_LOOP || cfg->correction == VPMS_OPEN_LOOP, "correction");
     CHECK(cfg->use_imu1 == 0 || cfg->use_imu1 == 1, "use_imu1");
     for (int k = 0; k < 3; ++k) {

@@ -43,9 +43,7 @@ typedef struct {
     vpms_em_model_t model;
     vpms_em_estimates_t est;   /* closed loop: accumulated sensor-error estimates */
     vpms_em_accum_t acc;       /* linearisation point of the current interval */
-    vpms_em_disc_t disc;       /* Phi, Gamma, Q1 of the last interval */
-    vpms_ud_t ud;
-    double ud_store[VPMS_UD_PACKED_LEN(N_MAX)];
+    vpms_ud_t ud;              /* its U-D factors live in struct vpms_sys (ud1, ud2) */
     double dx[N_MAX];          /* open loop: the state estimate (internal order) */
     double nav_dx[VPMS_EM_NA]; /* open loop: theta, dU, dR of dx carried tick by tick */
     vpms_em_estimates_t open_est; /* open loop: the sensor-error part of dx, in physical form */
@@ -53,6 +51,49 @@ typedef struct {
     double innov[3], nis[3];
     int bad;                   /* covariance failed its check: updates stopped */
 } filt_t;
+
+/* Epoch hand-off states (sys_epoch_t.state). The 1 kHz context moves
+ * IDLE -> PENDING (capture) and DONE -> IDLE (apply); the filter context
+ * PENDING -> DONE. Each side touches the hand-off only in its own states. */
+enum { EPOCH_IDLE = 0, EPOCH_PENDING = 1, EPOCH_DONE = 2 };
+
+/*
+ * One Kalman epoch's hand-off. In: the 1 kHz context's state at the epoch
+ * tick (captured). The filter context works on these copies (and on the
+ * filters, which it owns between capture and apply), so the mechanisation can
+ * run on meanwhile. Out: the corrections and the outputs' covariance, applied
+ * by the 1 kHz context at a tick boundary.
+ */
+typedef struct {
+    volatile int state;
+    /* in */
+    int64_t t_us;                        /* time of the epoch tick */
+    uint64_t tick;                       /* the epoch tick */
+    double dt_s;                         /* interval of the time update, s */
+    uint64_t periods;                    /* ... in filter periods (> 1: epochs skipped) */
+    int tu_due[VPMS_N_IMU];              /* time update of this filter due */
+    vpms_status_t lin_st[VPMS_N_IMU];    /* status of the interval's mean */
+    vpms_em_lin_t lin[VPMS_N_IMU];       /* linearisation point of the interval */
+    vpms_mech_t mech[VPMS_N_IMU];        /* the mechanisations at the epoch tick */
+    vpms_ns_sample_t ns;                 /* NS sample held at the epoch tick */
+    double ns_rate_ecef[3];
+    double a_m1_at_ns[3][3];
+    int have_ns;
+    int ns_fresh;
+    vpms_ds_sample_t ds;                 /* DS sample of the epoch */
+    int have_ds;
+    /* out */
+    vpms_status_t status;                /* last failure of the epoch, else OK */
+    vpms_sensor_health_t health[VPMS_N_SENSORS]; /* the epoch's counts, added at apply */
+    int corrected[VPMS_N_IMU];           /* closed loop: corrections fed back */
+    double rot[VPMS_N_IMU][3][3];        /* their attitude part, composed (ECS) */
+    double du[VPMS_N_IMU][3];            /* their velocity part, summed, m/s (ECS) */
+    double dr[VPMS_N_IMU][3];            /* their position part, summed, m (ECS) */
+    int have_cov;                        /* the outputs below were refreshed */
+    double dispvel_cov[6][6];
+    double acc_var[3];
+    vpms_filter_report_t report[VPMS_N_IMU];
+} sys_epoch_t;
 
 /* The system. */
 struct vpms_sys {
@@ -70,7 +111,11 @@ struct vpms_sys {
     int have_held[VPMS_N_IMU];
     vpms_mech_t mech[VPMS_N_IMU];
     filt_t filt[VPMS_N_IMU];
-    double work[WORK_LEN];               /* shared scratch: the filters run one after another */
+    double ud1[VPMS_UD_PACKED_LEN(VPMS_X1_N)]; /* U-D of filt[VPMS_IMU1], sized for it */
+    double ud2[VPMS_UD_PACKED_LEN(VPMS_X2_N)]; /* U-D of filt[VPMS_IMU2] */
+    /* shared scratch: the filters run one after another */
+    double work[WORK_LEN];
+    vpms_em_disc_t disc;                 /* Phi, Gamma, Q1 of the time update running */
     double ud_snapshot[VPMS_UD_PACKED_LEN(N_MAX)]; /* restore point for a gated measurement */
     vpms_hp2_t hp;
     vpms_ns_sample_t ns;                 /* latest accepted NS sample */
@@ -78,13 +123,18 @@ struct vpms_sys {
     double a_m1_at_ns[3][3];             /* IMU1 attitude when it arrived */
     int have_ns;
     int ns_fresh;                        /* an NS sample arrived since the last epoch */
-    vpms_ds_sample_t ds;                 /* DS sample of the current epoch */
-    int have_ds;
     vpms_sensor_health_t health[VPMS_N_SENSORS];
     /* covariances of the outputs, refreshed at each filter update */
     double dispvel_cov[6][6];
     double acc_var[3];
     vpms_filter_report_t report[VPMS_N_IMU];
+    /* the 1 kHz context's view of the filters, updated at apply */
+    vpms_em_estimates_t est_rt[VPMS_N_IMU]; /* closed loop: corrects the IMU samples */
+    int bad_rt[VPMS_N_IMU];
+    sys_epoch_t ep;
+    uint64_t last_capture_tick;          /* epoch tick of the last capture */
+    uint64_t apply_tick;                 /* split mode: the hand-off tick of ep */
+    vpms_sched_health_t sched;
 };
 
 /* Navigation solution of one IMU as corrected: closed loop it is the
@@ -127,14 +177,17 @@ static inline int sys_has_imu(const struct vpms_sys *s, int which)
 void sys_imu_sample_for_tick(struct vpms_sys *s, int which, int64_t t_us, double w[3], double f[3]);
 /* Take every NS sample due by tick time t (the latest is kept in s->ns). */
 void sys_ns_for_tick(struct vpms_sys *s, int64_t t_us);
-/* The DS sample of the epoch at t into s->ds / s->have_ds (a missing expected
- * one is counted). */
+/* The DS sample of the epoch at t into s->ep.ds / s->ep.have_ds (a missing
+ * expected one is counted). */
 void sys_ds_for_epoch(struct vpms_sys *s, int64_t t_us);
 
 /* ---- sys_filter.c: the Kalman epoch ---- */
-/* One Kalman epoch at tick time t: time update (when due), the NS and DS
- * aiding of this epoch with their corrections. *worst takes any failure. */
-void sys_filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, vpms_status_t *worst);
+/* 1 kHz context: capture the epoch at tick k (time t) into s->ep. */
+void sys_epoch_capture(struct vpms_sys *s, uint64_t k, int64_t t_us);
+/* Filter context: run the captured epoch: time update (when due), the NS and
+ * DS aiding with their corrections (on the epoch's copies), the covariance
+ * check, the outputs' covariance. */
+void sys_epoch_run(struct vpms_sys *s);
 /* Vector measurement (z, h, l1) through decorrelated, gated scalar updates;
  * dx in/out (internal order). *gated: rejected by the gate (U-D restored). */
 vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3][N_MAX],
@@ -143,10 +196,12 @@ vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3
 void sys_dx_prior(const struct vpms_sys *s, const filt_t *f, double dx[N_MAX]);
 
 /* ---- aid_ns.c, aid_ds.c: aiding sources ---- */
-/* Whether the NS sample held is young enough at t for a measurement. */
-int sys_ns_usable(const struct vpms_sys *s, int64_t t_us);
-/* NS position and attitude extrapolated to t, from NS data only. */
-void sys_ns_at(const struct vpms_sys *s, int64_t t_us, double r_n[3], double a_ns[3][3]);
+/* Whether NS sample ns (have: one was taken) is young enough at t for a measurement. */
+int sys_ns_usable(const struct vpms_sys *s, const vpms_ns_sample_t *ns, int have, int64_t t_us);
+/* NS position and attitude extrapolated to t, from the NS sample ns and its
+ * attitude rate (ECS, rad/s) only. */
+void sys_ns_at(const vpms_ns_sample_t *ns, const double rate_ecef[3], int64_t t_us, double r_n[3],
+               double a_ns[3][3]);
 /* IMU1 attitude from the NS attitude (when an NS sample is fresh). */
 void sys_aid_ns_attitude(struct vpms_sys *s, vpms_status_t *worst);
 /* IMU1 position from the NS; r_k1c receives the corrected lever arm R_K1 used
@@ -161,18 +216,27 @@ void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3]
 vpms_status_t sys_apply_update(struct vpms_sys *s, int which, double dx[N_MAX]);
 
 /* ---- sys_correct.c: correction ---- */
-/* Closed loop: feed dx back into the mechanisation and the estimates (eq. 8.1). */
+/* Closed loop: feed dx back into the epoch's mechanisation and the estimates
+ * (eq. 8.1); the correction is kept for the hand-off. */
 vpms_status_t sys_feedback(struct vpms_sys *s, int which, double dx[N_MAX]);
+/* 1 kHz context: apply the epoch's hand-off. exact: at the epoch tick itself
+ * (vpms_step), the epoch's corrected mechanisations replace the live ones;
+ * else (split mode, D ticks later) the composed corrections are applied to the
+ * live ones, the position part carried over the D ticks. */
+void sys_epoch_apply(struct vpms_sys *s, uint64_t k, int exact, vpms_status_t *worst);
 /* Open loop: after an epoch, the estimate's navigation and sensor parts. */
 void sys_open_loop_after_epoch(struct vpms_sys *s);
 /* Open loop: carry the navigation estimate one tick. */
 void sys_propagate_nav_dx(struct vpms_sys *s, int which);
-/* The corrected navigation solution of one IMU. */
-void sys_nav_of(const struct vpms_sys *s, int which, nav_t *nv);
+/* The corrected navigation solution of IMU `which` from its mechanisation m. */
+void sys_nav_of(const struct vpms_sys *s, const vpms_mech_t *m, int which, nav_t *nv);
 
 /* ---- sys_output.c: outputs ---- */
-/* The outputs of tick k at t (eq. 8.2, the high-pass, their covariance and the
- * filter reports after an update); out may be NULL (the high-pass still runs). */
+/* Filter context: the outputs' covariance and the filter reports from the
+ * epoch's state into s->ep. */
+void sys_epoch_outputs(struct vpms_sys *s);
+/* The outputs of tick k at t (eq. 8.2, the high-pass); out may be NULL (the
+ * high-pass still runs). */
 void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out);
 
 #endif /* VPMS_SRC_SYS_H */

@@ -3,16 +3,20 @@
  * filters over the interval just mechanised (prediction: Phi, Gamma, Q1 from
  * the interval's mean linearisation point, Thornton), then the aiding of this
  * epoch (aid_ns.c, aid_ds.c) through gated scalar updates (Bierman), then the
- * covariance check.
+ * covariance check and the outputs' covariance.
+ *
+ * The 1 kHz context captures the epoch's inputs (sys_epoch_capture); the
+ * epoch then runs on those copies (sys_epoch_run), in the same tick
+ * (vpms_step) or in a lower-priority task (vpms_epoch), and its corrections
+ * are handed back (sys_correct.c, sys_epoch_apply).
  */
 #include <string.h>
 
 #include "sys.h"
 
-/* Open loop: dx <- Phi dx (structured). */
-static void propagate_dx(filt_t *f)
+/* Open loop: dx <- Phi dx (structured, Phi of the time update d). */
+static void propagate_dx(filt_t *f, const vpms_em_disc_t *d)
 {
-    const vpms_em_disc_t *d = &f->disc;
     double a_new[VPMS_EM_NA];
     const size_t nm = (size_t)d->nm, nb = (size_t)d->nb;
     const double *mc = &f->dx[VPMS_EM_NA + nm - VPMS_EM_NMC];
@@ -36,30 +40,39 @@ static void propagate_dx(filt_t *f)
     memcpy(f->dx, a_new, sizeof a_new);
 }
 
-static vpms_status_t time_update(struct vpms_sys *s, filt_t *f)
+/* A time update spanning skipped epochs (split mode, a late filter task) is
+ * made of at most this many equal sub-steps, each at most 4 filter periods
+ * long where the count allows (the series of eq. 7.4 is for |F T| << 1). */
+#define TU_MAX_SUBSTEPS 8u
+
+static vpms_status_t time_update(struct vpms_sys *s, int which)
 {
-    vpms_em_lin_t lin;
+    filt_t *f = &s->filt[which];
+    const sys_epoch_t *ep = &s->ep;
     vpms_ud_model_t um;
-    vpms_status_t st = vpms_em_accum_mean(&f->acc, &lin);
+    uint64_t n_sub64 = (ep->periods + 3u) / 4u;
+    uint32_t n_sub = n_sub64 > TU_MAX_SUBSTEPS ? TU_MAX_SUBSTEPS : (uint32_t)n_sub64;
+    n_sub = n_sub < 1u ? 1u : n_sub;
+    const double dt = ep->dt_s / (double)n_sub;
+    vpms_status_t st = ep->lin_st[which];
     if (st == VPMS_OK) {
-        st = vpms_em_discretize(&f->model, &lin, sys_filter_step_s(s), (int)s->cfg.phi_order, &f->disc);
+        st = vpms_em_discretize(&f->model, &ep->lin[which], dt, (int)s->cfg.phi_order, &s->disc);
     }
     if (st == VPMS_OK) {
-        st = vpms_em_ud_model(&f->disc, &um);
+        st = vpms_em_ud_model(&s->disc, &um);
     }
-    if (st == VPMS_OK) {
+    for (uint32_t j = 0; j < n_sub && st == VPMS_OK; ++j) {
         st = vpms_ud_time_update(&f->ud, &um, s->work, WORK_LEN);
+        if (st != VPMS_OK) {
+            break;
+        }
+        if (s->cfg.correction == VPMS_OPEN_LOOP) {
+            propagate_dx(f, &s->disc);
+        } else {
+            (void)vpms_em_propagate_estimates(&f->est, dt);
+        }
     }
-    vpms_em_accum_reset(&f->acc);
-    if (st != VPMS_OK) {
-        return st;
-    }
-    if (s->cfg.correction == VPMS_OPEN_LOOP) {
-        propagate_dx(f);
-    } else {
-        (void)vpms_em_propagate_estimates(&f->est, sys_filter_step_s(s));
-    }
-    return VPMS_OK;
+    return st;
 }
 
 /*
@@ -82,7 +95,7 @@ vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3
     if (st != VPMS_OK) {
         return st;
     }
-    memcpy(s->ud_snapshot, f->ud_store, VPMS_UD_PACKED_LEN(n) * sizeof(double));
+    memcpy(s->ud_snapshot, f->ud.ud, VPMS_UD_PACKED_LEN(n) * sizeof(double));
     memcpy(dx_try, dx, n * sizeof(double));
     *gated = 0;
     for (int i = 0; i < 3; ++i) {
@@ -94,7 +107,7 @@ vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3
         vpms_ud_scalar_t res;
         st = vpms_ud_update_scalar(&f->ud, hi, r[i], innov, k, &res, s->work, WORK_LEN);
         if (st != VPMS_OK || res.nis > s->cfg.gate_nis) {
-            memcpy(f->ud_store, s->ud_snapshot, VPMS_UD_PACKED_LEN(n) * sizeof(double));
+            memcpy(f->ud.ud, s->ud_snapshot, VPMS_UD_PACKED_LEN(n) * sizeof(double));
             *gated = (st == VPMS_OK);
             return st;
         }
@@ -117,57 +130,90 @@ void sys_dx_prior(const struct vpms_sys *s, const filt_t *f, double dx[N_MAX])
     }
 }
 
-/* Time update of each working filter (none at tick 0: the filters start there). */
-static void epoch_time_update(struct vpms_sys *s, vpms_status_t *worst)
+void sys_epoch_capture(struct vpms_sys *s, uint64_t k, int64_t t_us)
+{
+    sys_epoch_t *ep = &s->ep;
+    ep->t_us = t_us;
+    ep->tick = k;
+    /* the interval since the last capture (longer if epochs were skipped) */
+    ep->dt_s = (double)(k - s->last_capture_tick) / (double)s->cfg.imu_rate_hz;
+    ep->periods = (k - s->last_capture_tick) / s->cfg.filter_divisor;
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        /* none at tick 0: the filters start there */
+        ep->tu_due[i] = k > 0u && sys_has_imu(s, i) && !s->bad_rt[i];
+        if (ep->tu_due[i]) {
+            ep->lin_st[i] = vpms_em_accum_mean(&s->filt[i].acc, &ep->lin[i]);
+            vpms_em_accum_reset(&s->filt[i].acc);
+        }
+        ep->mech[i] = s->mech[i];
+        ep->corrected[i] = 0;
+    }
+    ep->ns = s->ns;
+    vpms_v3_copy(s->ns_rate_ecef, ep->ns_rate_ecef);
+    vpms_m3_copy(CM3(s->a_m1_at_ns), ep->a_m1_at_ns);
+    ep->have_ns = s->have_ns;
+    ep->ns_fresh = s->ns_fresh;
+    if (sys_ns_usable(s, &s->ns, s->have_ns, t_us)) {
+        s->ns_fresh = 0; /* the epoch takes this NS sample's attitude */
+    }
+    sys_ds_for_epoch(s, t_us);
+    ep->status = VPMS_OK;
+    memset(ep->health, 0, sizeof ep->health);
+    ep->have_cov = 0;
+    s->last_capture_tick = k;
+    ep->state = EPOCH_PENDING;
+}
+
+/* Time update of each working filter. */
+static void epoch_time_update(struct vpms_sys *s)
 {
     for (int i = 0; i < VPMS_N_IMU; ++i) {
-        if (!sys_has_imu(s, i)) {
+        if (!s->ep.tu_due[i] || s->filt[i].bad) {
             continue;
         }
-        filt_t *f = &s->filt[i];
-        if (f->bad) {
-            continue;
-        }
-        vpms_status_t st = time_update(s, f);
+        vpms_status_t st = time_update(s, i);
         if (st != VPMS_OK) {
             /* no valid Phi for this step: the covariance no longer describes the
              * error; stop this filter (reported every tick) rather than update
              * on a stale prior */
-            f->bad = 1;
-            *worst = st;
+            s->filt[i].bad = 1;
+            s->ep.status = st;
         }
     }
 }
 
 /* The aiding of this epoch: every measurement needs the NS (the DS vector is
  * in NS axes and starts at the NS-referenced IMU1 lever arm). */
-static void epoch_aiding(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
+static void epoch_aiding(struct vpms_sys *s)
 {
-    if (!sys_ns_usable(s, t_us)) {
-        s->health[VPMS_SENSOR_NS].missing++;
-        if (s->have_ds) {
-            s->health[VPMS_SENSOR_DS].rejected_gate++; /* nothing to compare it with */
+    sys_epoch_t *ep = &s->ep;
+    if (!sys_ns_usable(s, &ep->ns, ep->have_ns, ep->t_us)) {
+        ep->health[VPMS_SENSOR_NS].missing++;
+        if (ep->have_ds) {
+            ep->health[VPMS_SENSOR_DS].rejected_gate++; /* nothing to compare it with */
         }
         return;
     }
     double r_n[3], a_ns[3][3], r_k1c[3];
-    sys_ns_at(s, t_us, r_n, a_ns);
-    sys_aid_ns_attitude(s, worst);
-    sys_aid_ns_position(s, r_n, CM3(a_ns), r_k1c, worst);
-    sys_aid_ds(s, r_n, CM3(a_ns), r_k1c, worst);
+    sys_ns_at(&ep->ns, ep->ns_rate_ecef, ep->t_us, r_n, a_ns);
+    sys_aid_ns_attitude(s, &ep->status);
+    sys_aid_ns_position(s, r_n, CM3(a_ns), r_k1c, &ep->status);
+    sys_aid_ds(s, r_n, CM3(a_ns), r_k1c, &ep->status);
 }
 
-void sys_filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, vpms_status_t *worst)
+void sys_epoch_run(struct vpms_sys *s)
 {
-    if (time_update_due) {
-        epoch_time_update(s, worst);
-    }
-    sys_ds_for_epoch(s, t_us);
-    epoch_aiding(s, t_us, worst);
+    epoch_time_update(s);
+    epoch_aiding(s);
     for (int i = 0; i < VPMS_N_IMU; ++i) {
         size_t bad_index = 0;
         if (sys_has_imu(s, i) && !s->filt[i].bad && vpms_ud_check(&s->filt[i].ud, &bad_index) != VPMS_OK) {
             s->filt[i].bad = 1;
         }
     }
+    if (s->cfg.correction == VPMS_OPEN_LOOP) {
+        sys_open_loop_after_epoch(s);
+    }
+    sys_epoch_outputs(s);
+    s->ep.state = EPOCH_DONE;
 }

@@ -11,7 +11,8 @@
 typedef char vpms_size_check[(sizeof(struct vpms_sys) <= sizeof(vpms_t)) ? 1 : -1];
 typedef char vpms_size_tight[(sizeof(vpms_t) - sizeof(struct vpms_sys) < 4096u) ? 1 : -1];
 
-static vpms_status_t filt_init(filt_t *f, vpms_em_kind_t kind, const vpms_config_t *cfg, int which)
+static vpms_status_t filt_init(filt_t *f, double *ud_store, size_t ud_len, vpms_em_kind_t kind,
+                               const vpms_config_t *cfg, int which)
 {
     vpms_status_t st = vpms_em_model_init(&f->model, kind, &cfg->imu[which], &cfg->ds, &cfg->ns,
                                           &cfg->init[which]);
@@ -20,7 +21,7 @@ static vpms_status_t filt_init(filt_t *f, vpms_em_kind_t kind, const vpms_config
     }
     f->kind = kind;
     f->n = (size_t)f->model.n;
-    st = vpms_ud_init(&f->ud, f->ud_store, VPMS_UD_PACKED_LEN(N_MAX), f->n, f->model.p0);
+    st = vpms_ud_init(&f->ud, ud_store, ud_len, f->n, f->model.p0);
     if (st != VPMS_OK) {
         return st;
     }
@@ -87,8 +88,11 @@ vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_in
         vpms_status_t st = vpms_mech_init(&s->mech[i], &mc, in->r_ecef_m, in->u_ecef_mps,
                                           CM3(in->a_body_to_ecef));
         if (st == VPMS_OK) {
-            st = filt_init(&s->filt[i], (i == VPMS_IMU1) ? VPMS_EM_IMU1 : VPMS_EM_IMU2, cfg, i);
+            st = (i == VPMS_IMU1)
+                     ? filt_init(&s->filt[i], s->ud1, VPMS_UD_PACKED_LEN(VPMS_X1_N), VPMS_EM_IMU1, cfg, i)
+                     : filt_init(&s->filt[i], s->ud2, VPMS_UD_PACKED_LEN(VPMS_X2_N), VPMS_EM_IMU2, cfg, i);
         }
+        s->est_rt[i] = s->filt[i].est;
         if (st != VPMS_OK) {
             memset(s, 0, sizeof *s);
             return st;

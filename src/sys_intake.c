@@ -240,13 +240,13 @@ void sys_ns_for_tick(struct vpms_sys *s, int64_t t_us)
 void sys_ds_for_epoch(struct vpms_sys *s, int64_t t_us)
 {
     /* expected when t is a multiple of the DS period */
-    s->have_ds = 0;
+    s->ep.have_ds = 0;
     const int64_t ds_period_us = 1000000 / (int64_t)s->cfg.ds_rate_hz;
     int ds_expected = ((t_us - s->cfg.t0_us) % ds_period_us) == 0;
     if (find_due(s, VPMS_SENSOR_DS, t_us)) {
-        s->ds = s->ds_q[s->ring[VPMS_SENSOR_DS].head];
+        s->ep.ds = s->ds_q[s->ring[VPMS_SENSOR_DS].head];
         ring_pop(&s->ring[VPMS_SENSOR_DS]);
-        s->have_ds = 1;
+        s->ep.have_ds = 1;
     } else if (ds_expected) {
         s->health[VPMS_SENSOR_DS].missing++;
     }

@@ -41,24 +41,26 @@ static void cov_block(const vpms_ud_t *f, const int *idx, int m, double out[COV_
     }
 }
 
-/* Base (IMU1) solution; without IMU1 the NS stands in (eq. 8.2 with A_NS).
+/* Base (IMU1) solution from mechanisation m1; without IMU1 the NS (sample ns,
+ * attitude rate, have: one was taken) stands in (eq. 8.2 with A_NS).
  * @return 0 when there is no base yet (no IMU1 and no usable NS sample). */
-static int base_of(const struct vpms_sys *s, int64_t t_us, nav_t *nv)
+static int base_of(const struct vpms_sys *s, const vpms_mech_t *m1, const vpms_ns_sample_t *ns,
+                   const double ns_rate[3], int have_ns, int64_t t_us, nav_t *nv)
 {
     if (s->cfg.use_imu1) {
-        sys_nav_of(s, VPMS_IMU1, nv);
+        sys_nav_of(s, m1, VPMS_IMU1, nv);
         return 1;
     }
     memset(nv, 0, sizeof *nv);
-    if (!sys_ns_usable(s, t_us)) {
+    if (!sys_ns_usable(s, ns, have_ns, t_us)) {
         vpms_m3_identity(nv->a);
         return 0;
     }
     double r_n[3], lever[3];
-    sys_ns_at(s, t_us, r_n, nv->a);
+    sys_ns_at(ns, ns_rate, t_us, r_n, nv->a);
     vpms_m3_mul_v(CM3(nv->a), s->cfg.r_k1_ns_m, lever);
     vpms_v3_add(r_n, lever, nv->r);
-    vpms_v3_copy(s->ns.u_ecef_mps, nv->u);
+    vpms_v3_copy(ns->u_ecef_mps, nv->u);
     return 1;
 }
 
@@ -66,6 +68,7 @@ static int base_of(const struct vpms_sys *s, int64_t t_us, nav_t *nv)
  * block per filter (theta, dU, dR, accelerometer systematic and Markov). */
 static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *t)
 {
+    sys_epoch_t *ep = &s->ep;
     double p[VPMS_N_IMU][COV_BLK][COV_BLK];
     memset(p, 0, sizeof p);
     for (int w = 0; w < VPMS_N_IMU; ++w) {
@@ -141,7 +144,7 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
                     sum += b->a[i][a % 3] * cov_e[(a / 3) * 3 + i][(bb / 3) * 3 + j] * b->a[j][bb % 3];
                 }
             }
-            s->dispvel_cov[a][bb] = sum;
+            ep->dispvel_cov[a][bb] = sum;
         }
     }
     /* acceleration: dU' = A dn + [f x] theta per IMU (accelerometer
@@ -156,13 +159,13 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
         }
     }
     for (int k = 0; k < 3; ++k) {
-        s->acc_var[k] = white;
+        ep->acc_var[k] = white;
     }
     for (int w = 0; w < VPMS_N_IMU; ++w) {
         if (w == VPMS_IMU1 && !s->cfg.use_imu1) {
             continue;
         }
-        const vpms_mech_t *m = &s->mech[w];
+        const vpms_mech_t *m = &ep->mech[w];
         double fe[3], kf[3][3], jj[3][COV_BLK], jb[3][COV_BLK];
         vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, fe);
         vpms_m3_skew(fe, kf);
@@ -188,7 +191,7 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
                 }
                 sum += jb[r][i] * pj;
             }
-            s->acc_var[r] += sum;
+            ep->acc_var[r] += sum;
         }
     }
 }
@@ -241,17 +244,26 @@ static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_
     }
 }
 
+void sys_epoch_outputs(struct vpms_sys *s)
+{
+    sys_epoch_t *ep = &s->ep;
+    nav_t b, t;
+    if (!base_of(s, &ep->mech[VPMS_IMU1], &ep->ns, ep->ns_rate_ecef, ep->have_ns, ep->t_us, &b)) {
+        return;
+    }
+    sys_nav_of(s, &ep->mech[VPMS_IMU2], VPMS_IMU2, &t);
+    refresh_output_cov(s, &b, &t);
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        fill_report(s, i, &ep->report[i]);
+    }
+    ep->have_cov = 1;
+}
+
 void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out)
 {
     nav_t b, t;
-    const int have_base = base_of(s, t_us, &b);
-    sys_nav_of(s, VPMS_IMU2, &t);
-    if (updated && have_base) {
-        refresh_output_cov(s, &b, &t);
-        for (int i = 0; i < VPMS_N_IMU; ++i) {
-            fill_report(s, i, &s->report[i]);
-        }
-    }
+    const int have_base = base_of(s, &s->mech[VPMS_IMU1], &s->ns, s->ns_rate_ecef, s->have_ns, t_us, &b);
+    sys_nav_of(s, &s->mech[VPMS_IMU2], VPMS_IMU2, &t);
     double d_e[3], disp[3], dyn[3];
     vpms_v3_sub(t.r, b.r, d_e);
     vpms_m3_tmul_v(CM3(b.a), d_e, disp);
@@ -287,4 +299,5 @@ void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms
     }
     memcpy(out->filter, s->report, sizeof out->filter);
     memcpy(out->health, s->health, sizeof out->health);
+    out->sched = s->sched;
 }

@@ -38,7 +38,8 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: vpms-sim [--scenario paper|tactical] [--seed S] [--duration T]\n"
             "                [--runs N] [--correction closed|open] [--out DIR]\n"
-            "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X] [--no-truth]]\n"
+            "                [--hp-corner HZ] [--sched step|split] [--quiet]\n"
+            "                [--lcm URL [--speed X] [--no-truth]]\n"
             "                [--can IFACE]\n"
             "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
 }
@@ -179,6 +180,10 @@ int main(int argc, char **argv)
             rc.duration_s = d;
         } else if (strcmp(a, "--hp-corner") == 0 && cli_parse_double(v, &d) && d > 0.0) {
             rc.hp_corner_hz = d;
+        } else if (strcmp(a, "--sched") == 0 && strcmp(v, "step") == 0) {
+            rc.split = 0;
+        } else if (strcmp(a, "--sched") == 0 && strcmp(v, "split") == 0) {
+            rc.split = 1;
         } else if (strcmp(a, "--correction") == 0 && strcmp(v, "closed") == 0) {
             rc.correction = VPMS_CLOSED_LOOP;
         } else if (strcmp(a, "--correction") == 0 && strcmp(v, "open") == 0) {

@@ -43,6 +43,13 @@ typedef struct {
  */
 vpms_status_t vpms_run_tick(vpms_t *sys, const vpms_hal_t *hal, vpms_output_t *out);
 
+/**
+ * The same with split scheduling (vpms.h, vpms_tick): read and push every due
+ * sample, vpms_tick, publish. The firmware's filter task calls vpms_epoch.
+ * @return the status of vpms_tick; VPMS_E_NULL for NULL arguments.
+ */
+vpms_status_t vpms_run_tick_split(vpms_t *sys, const vpms_hal_t *hal, vpms_output_t *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -164,6 +164,12 @@ typedef struct {
     uint32_t ns_rate_hz;         /**< nominal NS rate, default 10 (validated only: an NS
                                       sample is used while younger than ns.max_age_s) */
     uint32_t phi_order;          /**< series order N of eq. 7.4; default 3; 1..6 */
+    /** Split scheduling (vpms_tick + vpms_epoch): the epoch captured at tick k
+     *  is applied at tick k + D, the filter task's deadline: D =
+     *  epoch_apply_ticks in 1..filter_divisor, or 0 (default) for
+     *  filter_divisor / 2, at least 1. Unused by vpms_step, which applies each
+     *  epoch at its own tick. */
+    uint32_t epoch_apply_ticks;
     vpms_correction_t correction;/**< default closed loop (eq. 8.1) */
     int use_imu1;                /**< 1 (default): IMU1 + its filter; 0: NS is the base */
     double r_k1_ns_m[3];         /**< stored vector O->O1 in NS axes (m) */
@@ -217,10 +223,20 @@ typedef struct {
     double ins_pos_err_m[3];
 } vpms_filter_report_t;
 
+/** Scheduling of the filter epochs (split mode: vpms_tick + vpms_epoch). */
+typedef struct {
+    uint32_t epochs_applied;     /**< epochs whose corrections were applied */
+    uint32_t epochs_late;        /**< not done by their hand-off tick: applied at the
+                                      first tick after (outputs then depend on timing) */
+    uint32_t epochs_skipped;     /**< epoch ticks at which the previous epoch was still
+                                      in hand: no capture, the interval joins the next */
+} vpms_sched_health_t;
+
 typedef struct {
     int64_t t_us;                /**< time of the tick */
     uint64_t tick;
-    int filter_updated;          /**< 1 when this tick ran a Kalman update */
+    int filter_updated;          /**< 1 when a Kalman epoch's correction was applied at
+                                      this tick (vpms_step: the epoch ticks) */
     /* eq. 8.2, IMU1 axes (body1): */
     double disp_body1_m[3];      /**< R_K2O: O1->O2 */
     double vel_body1_mps[3];
@@ -232,15 +248,17 @@ typedef struct {
     double dispvel_cov[6][6];    /**< covariance of (disp, vel), body1 */
     vpms_filter_report_t filter[VPMS_N_IMU];
     vpms_sensor_health_t health[VPMS_N_SENSORS];
+    vpms_sched_health_t sched;
 } vpms_output_t;
 
 /* ---- the system ----------------------------------------------------------- */
 
 /** Bytes vpms_t reserves for the private system state: the filters, the
- *  mechanisations and scratch (~50 KB) plus the sample queues (272 B per slot).
+ *  mechanisations, the epoch hand-off and scratch (~47 KiB) plus the sample
+ *  queues (272 B per slot).
  *  src/sys_init.c checks at compile time that the private state fits and that the
  *  reserve is not more than 4 KiB too large. */
-#define VPMS_SYSTEM_BYTES (52224u + 272u * (unsigned)VPMS_QUEUE_LEN)
+#define VPMS_SYSTEM_BYTES (48640u + 272u * (unsigned)VPMS_QUEUE_LEN)
 
 /** Opaque, caller-allocated system state (FreeRTOS StaticTask_t style). */
 typedef struct {
@@ -289,6 +307,28 @@ vpms_status_t vpms_push_ns(vpms_t *sys, const vpms_ns_sample_t *s);
  *         beyond the mechanisation's limits), the filter having been stopped.
  */
 vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out);
+
+/**
+ * Split scheduling for firmware, in two contexts of one core:
+ *  - vpms_tick, the 1 kHz context (e.g. the IMU interrupt): what vpms_step
+ *    does except the filter epoch. At an epoch tick it captures the epoch's
+ *    inputs (a few kB of copies); it applies a finished epoch's corrections at
+ *    tick k + cfg.epoch_apply_ticks; it never waits.
+ *  - vpms_epoch, a lower-priority task: runs the captured epoch (time update,
+ *    measurement updates, output covariance) on the copies; preempting it with
+ *    vpms_tick is safe. Call it at least once per filter period; it returns at
+ *    once when nothing is pending.
+ * Outputs are deterministic (the same for any preemption pattern) as long as
+ * each epoch finishes before its hand-off tick; else sched.epochs_late counts
+ * it. Closed loop only (VPMS_E_CONFIG for open loop). Do not mix with vpms_step
+ * on one object.
+ * @return vpms_tick: as vpms_step. vpms_epoch: VPMS_OK; VPMS_E_NULL;
+ *         VPMS_E_STATE (not initialised); VPMS_E_CONFIG (open loop).
+ *         A failed step inside the epoch is reported by the vpms_tick that
+ *         applies it.
+ */
+vpms_status_t vpms_tick(vpms_t *sys, vpms_output_t *out);
+vpms_status_t vpms_epoch(vpms_t *sys);
 
 /** Time stamp (us) of the next tick vpms_step will process. */
 int64_t vpms_next_tick_us(const vpms_t *sys);

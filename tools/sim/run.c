@@ -152,7 +152,15 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         for (int64_t k = 0; k <= n_ticks; ++k) {
             const int64_t t_us = k * period_us;
             sim_port_set_time(&g_port, t_us);
-            st = vpms_run_tick(&g_sys, &hal, &out);
+            if (rc->split) {
+                st = vpms_run_tick_split(&g_sys, &hal, &out);
+                const vpms_status_t se = vpms_epoch(&g_sys);
+                if (st == VPMS_OK) {
+                    st = se;
+                }
+            } else {
+                st = vpms_run_tick(&g_sys, &hal, &out);
+            }
             if (st != VPMS_OK) {
                 ++res->step_errors;
                 if (res->first_error == VPMS_OK) {
@@ -330,6 +338,7 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
     fprintf(f, "  \"runs\": %u,\n", rc->runs);
     fprintf(f, "  \"duration_s\": %.9g,\n", rc->duration_s);
     fprintf(f, "  \"correction\": \"%s\",\n", rc->correction == VPMS_OPEN_LOOP ? "open" : "closed");
+    fprintf(f, "  \"sched\": \"%s\",\n", rc->split ? "split" : "step");
     fprintf(f, "  \"stat_window_s\": %.9g,\n", rc->stat_window_s);
     fprintf(f, "  \"hp_corner_hz\": %.9g,\n", rc->hp_corner_hz);
     json_v3(f, "disp_rms_m", r->disp_rms_m, 0);

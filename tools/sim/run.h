@@ -37,6 +37,9 @@ typedef struct {
     unsigned runs;
     double duration_s;
     vpms_correction_t correction;
+    int split;                   /**< split scheduling: vpms_run_tick_split, then
+                                      vpms_epoch right after (the filter task
+                                      finishing within the tick) */
     double hp_corner_hz;         /**< dynamic-displacement corner (core and truth) */
     double stat_window_s;        /**< default 50 */
     FILE *errors_csv;            /**< run 0 errors at every filter update, or NULL */
