@@ -3,9 +3,14 @@
  * instructions per tick under callgrind: key vpms_tick_instr. The paper
  * scenario runs 60 s outside the measured function (converged filters); the
  * next 1000 ticks of samples are generated beforehand and pushed and stepped
- * inside it. Also vpms_filter_epoch_instr: the same, minus the mechanisation-
- * only ticks, i.e. the extra cost of a Kalman epoch. */
+ * inside it.
+ * Split scheduling (vpms_tick + vpms_epoch, warmed up the same way):
+ *   vpms_fast_tick_instr     the 1 kHz context per tick (pushes + vpms_tick), mean
+ *   vpms_capture_tick_instr  ... at the epoch ticks (the capture copies)
+ *   vpms_apply_tick_instr    ... at the hand-off ticks (the corrections applied)
+ *   vpms_epoch_instr         the filter task per epoch (vpms_epoch) */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "bench/bench.h"
@@ -25,7 +30,9 @@ static vpms_ns_sample_t ns[N_TICKS];
 static int has_ds[N_TICKS], has_ns[N_TICKS];
 static volatile double sink;
 
-static int setup(void)
+enum { CASE_STEP, CASE_FAST, CASE_EPOCH, CASE_CAPTURE, CASE_APPLY };
+
+static int setup(int split)
 {
     vpms_config_t cfg;
     vpms_hal_t hal;
@@ -39,7 +46,12 @@ static int setup(void)
     }
     for (int64_t k = 0; k < warm_ticks; ++k) {
         sim_port_set_time(&port, k * 1000);
-        vpms_run_tick(&sys, &hal, &out);
+        if (split) {
+            vpms_run_tick_split(&sys, &hal, &out);
+            vpms_epoch(&sys);
+        } else {
+            vpms_run_tick(&sys, &hal, &out);
+        }
     }
     /* record the next ticks' samples through the same port */
     for (int k = 0; k < N_TICKS; ++k) {
@@ -55,37 +67,87 @@ static int setup(void)
     return 0;
 }
 
-__attribute__((noinline)) void bench_measured(int bench_case, long iters)
+static void push_tick(long k)
+{
+    vpms_push_imu(&sys, VPMS_IMU1, &imu[k][VPMS_IMU1]);
+    vpms_push_imu(&sys, VPMS_IMU2, &imu[k][VPMS_IMU2]);
+    if (has_ds[k]) {
+        vpms_push_ds(&sys, &ds[k]);
+    }
+    if (has_ns[k]) {
+        vpms_push_ns(&sys, &ns[k]);
+    }
+}
+
+static void fast_tick(long k)
 {
     vpms_output_t out;
-    (void)bench_case;
+    push_tick(k);
+    vpms_tick(&sys, &out);
+    sink += out.disp_body1_m[1];
+}
+
+/* CASE_STEP: iters ticks of vpms_step. The split cases measure one part of
+ * tick `iters` (the tick index). */
+__attribute__((noinline)) void bench_measured(int bench_case, long iters)
+{
+    if (bench_case == CASE_EPOCH) {
+        vpms_epoch(&sys);
+        return;
+    }
+    if (bench_case != CASE_STEP) {
+        fast_tick(iters);
+        return;
+    }
+    vpms_output_t out;
     for (long k = 0; k < iters && k < N_TICKS; ++k) {
-        vpms_push_imu(&sys, VPMS_IMU1, &imu[k][VPMS_IMU1]);
-        vpms_push_imu(&sys, VPMS_IMU2, &imu[k][VPMS_IMU2]);
-        if (has_ds[k]) {
-            vpms_push_ds(&sys, &ds[k]);
-        }
-        if (has_ns[k]) {
-            vpms_push_ns(&sys, &ns[k]);
-        }
+        push_tick(k);
         vpms_step(&sys, &out);
         sink += out.disp_body1_m[1];
+    }
+}
+
+/* Epochs at k % 10 == 0 (the warm-up is a whole number of periods), hand-off
+ * at k % 10 == 5 (D = filter_divisor / 2). */
+static void split_loop(int c)
+{
+    for (long k = 0; k < N_TICKS; ++k) {
+        const int phase = (int)(k % 10);
+        if (c == CASE_FAST || (c == CASE_CAPTURE && phase == 0) || (c == CASE_APPLY && phase == 5)) {
+            bench_measured(c, k);
+        } else {
+            fast_tick(k);
+        }
+        if (c == CASE_EPOCH) {
+            bench_measured(c, k);
+        } else {
+            vpms_epoch(&sys);
+        }
     }
 }
 
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "--list") == 0) {
-        printf("vpms_tick_instr 0 %d\n", N_TICKS);
+        printf("vpms_tick_instr %d %d\n", CASE_STEP, N_TICKS);
+        printf("vpms_fast_tick_instr %d %d\n", CASE_FAST, N_TICKS);
+        printf("vpms_capture_tick_instr %d %d\n", CASE_CAPTURE, N_TICKS / 10);
+        printf("vpms_apply_tick_instr %d %d\n", CASE_APPLY, N_TICKS / 10);
+        printf("vpms_epoch_instr %d %d\n", CASE_EPOCH, N_TICKS / 10);
         return 0;
     }
     if (argc > 1 && strcmp(argv[1], "--report") == 0) {
         return 0;
     }
-    if (setup() != 0) {
-        fprintf(stderr, "bench_vpms: set-up failed\n");
+    const int c = argc > 1 ? atoi(argv[1]) : CASE_STEP;
+    if (c < CASE_STEP || c > CASE_APPLY || setup(c != CASE_STEP) != 0) {
+        fprintf(stderr, "bench_vpms: bad case or set-up failed\n");
         return 1;
     }
-    bench_measured(0, N_TICKS);
+    if (c == CASE_STEP) {
+        bench_measured(c, N_TICKS);
+    } else {
+        split_loop(c);
+    }
     return 0;
 }
