@@ -6,14 +6,57 @@
 
 /* ---- argument checks ------------------------------------------------------ */
 
+/*
+ * 1 when x[0..len) are all finite. Branch-free: x - x is +0 for finite x and
+ * NaN for an infinity or NaN, so the sums stay exactly 0 unless one is not
+ * finite (no fast-math: the compiler may not fold x - x).
+ */
 static int all_finite(const double *x, size_t len)
 {
-    for (size_t i = 0; i < len; ++i) {
-        if (!isfinite(x[i])) {
-            return 0;
-        }
+    double acc0 = 0.0, acc1 = 0.0;
+    size_t i = 0;
+    for (; i + 1u < len; i += 2u) {
+        acc0 += x[i] - x[i];
+        acc1 += x[i + 1u] - x[i + 1u];
     }
-    return 1;
+    if (i < len) {
+        acc0 += x[i] - x[i];
+    }
+    return (acc0 + acc1) == 0.0;
+}
+
+/* sum_{i < len} a[i] b[i], four partial sums (fixed order: host and target agree). */
+static double dot(const double *restrict a, const double *restrict b, size_t len)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    size_t i = 0;
+    for (; i + 4u <= len; i += 4u) {
+        s0 += a[i] * b[i];
+        s1 += a[i + 1u] * b[i + 1u];
+        s2 += a[i + 2u] * b[i + 2u];
+        s3 += a[i + 3u] * b[i + 3u];
+    }
+    for (; i < len; ++i) {
+        s0 += a[i] * b[i];
+    }
+    return (s0 + s1) + (s2 + s3);
+}
+
+/* s[r] += sum_{t < len} a_r[t] z[t] for three rows a_0, a_1, a_2 sharing z. */
+static void dot3_acc(const double *restrict a0, const double *restrict a1,
+                     const double *restrict a2, const double *restrict z, size_t len,
+                     double *restrict s)
+{
+    double s0 = s[0], s1 = s[1], s2 = s[2];
+    for (size_t t = 0; t < len; ++t) {
+        const double zt = z[t];
+        s0 += a0[t] * zt;
+        s1 += a1[t] * zt;
+        s2 += a2[t] * zt;
+    }
+    s[0] = s0;
+    s[1] = s1;
+    s[2] = s2;
 }
 
 static int any_negative(const double *x, size_t len)
@@ -203,7 +246,15 @@ vpms_status_t vpms_ud_check(const vpms_ud_t *f, size_t *bad_index)
     }
     const size_t n = f->n;
     const double *ud = f->ud;
-    for (size_t j = 0; j < n; ++j) {
+    /* Fast path: one branch-free sweep of the whole packed array (U and D are
+     * contiguous) and an O(n) sign test of D; ~2 flops per element. Only when
+     * it fails does the column-by-column search below find the first bad
+     * column (same result and order as checking every column in turn). */
+    int ok = all_finite(ud, VPMS_UD_PACKED_LEN(n));
+    for (size_t j = 0; j < n && ok; ++j) {
+        ok = ud[VPMS_UD_IDX(j, j)] >= 0.0;
+    }
+    for (size_t j = 0; j < n && !ok; ++j) {
         const double *col = &ud[VPMS_UD_IDX(0u, j)];
         if (!(col[j] >= 0.0) || !isfinite(col[j])) {
             if (bad_index != NULL) {
@@ -288,22 +339,17 @@ static void mwgs(double *restrict ud, size_t nx, double *restrict w, size_t len,
 {
     for (size_t j = nx; j-- > 0u;) {
         const double *wj = &w[j * len];
-        double dj = 0.0;
         for (size_t k = 0; k < len; ++k) {
             c[k] = wt[k] * wj[k];
-            dj += c[k] * wj[k];
         }
+        const double dj = dot(c, wj, len);
         double *colj = &ud[VPMS_UD_IDX(0u, j)];
         colj[j] = dj;
         if (dj > 0.0) {
             const double inv = 1.0 / dj;
             for (size_t i = 0; i < j; ++i) {
                 double *wi = &w[i * len];
-                double s = 0.0;
-                for (size_t k = 0; k < len; ++k) {
-                    s += wi[k] * c[k];
-                }
-                s *= inv;
+                const double s = dot(wi, c, len) * inv;
                 colj[i] = s;
                 for (size_t k = 0; k < len; ++k) {
                     wi[k] -= s * wj[k];
@@ -320,26 +366,95 @@ static void mwgs(double *restrict ud, size_t nx, double *restrict w, size_t len,
 
 /*
  * Agee-Turner rank-one update of the leading k x k factor:
- * U D U^T <- U D U^T + c a a^T, c >= 0. Destroys a.
+ * U D U^T <- U D U^T + c a a^T, c >= 0. Destroys a. A zero a_j leaves
+ * column j and c as they are (skipped); one division per column.
  */
 static void rank_one(double *restrict ud, size_t k, double *restrict a, double c)
 {
     for (size_t j = k; j-- > 0u && c > 0.0;) {
-        double *colj = &ud[VPMS_UD_IDX(0u, j)];
         const double s = a[j];
+        if (s == 0.0) {
+            continue;
+        }
+        double *colj = &ud[VPMS_UD_IDX(0u, j)];
         const double dj = colj[j];
-        const double dn = dj + c * s * s;
+        const double cs = c * s;
+        const double dn = dj + cs * s;
         if (dn > 0.0) {
-            const double b = c * s / dn;
-            c = c * dj / dn;
+            const double inv = 1.0 / dn;
+            const double b = cs * inv;
+            c = c * dj * inv;
             colj[j] = dn;
             for (size_t i = 0; i < j; ++i) {
-                a[i] -= s * colj[i];
-                colj[i] += b * a[i];
+                const double ai = a[i] - s * colj[i];
+                a[i] = ai;
+                colj[i] += b * ai;
             }
         }
         /* dn == 0: D(j) = 0 and a_j = 0, column j is untouched. */
     }
+}
+
+/* Row i of [A Uay + B Uy](:, j) in the order A, Bm, unit, Bb, unit (sequential). */
+typedef struct {
+    const double *col; /* column j of the packed array */
+    size_t nx, cm, cb; /* A terms, coupling Markov and constant entries above the diagonal */
+    size_t m_first, b_first;
+    int unit_m, unit_b; /* column j is itself a coupling Markov state / constant */
+} tcol_t;
+
+static void tstep_rows3(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
+                        const double *Bb, size_t nbc, size_t i, double *restrict out)
+{
+    double s[3] = { 0.0, 0.0, 0.0 };
+    const size_t nx = t->nx;
+    dot3_acc(&A[i * nx], &A[(i + 1u) * nx], &A[(i + 2u) * nx], t->col, nx, s);
+    if (t->cm > 0u || t->unit_m) {
+        const double *b0 = &Bm[i * nmc], *b1 = b0 + nmc, *b2 = b1 + nmc;
+        dot3_acc(b0, b1, b2, &t->col[t->m_first], t->cm, s);
+        if (t->unit_m) {
+            s[0] += b0[t->cm];
+            s[1] += b1[t->cm];
+            s[2] += b2[t->cm];
+        }
+    }
+    if (t->unit_b) {
+        const double *b0 = &Bb[i * nbc], *b1 = b0 + nbc, *b2 = b1 + nbc;
+        dot3_acc(b0, b1, b2, &t->col[t->b_first], t->cb, s);
+        s[0] += b0[t->cb];
+        s[1] += b1[t->cb];
+        s[2] += b2[t->cb];
+    }
+    out[0] = s[0];
+    out[1] = s[1];
+    out[2] = s[2];
+}
+
+static double tstep_row1(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
+                         const double *Bb, size_t nbc, size_t i)
+{
+    const double *ai = &A[i * t->nx];
+    double s = 0.0;
+    for (size_t l = 0; l < t->nx; ++l) {
+        s += ai[l] * t->col[l];
+    }
+    if (t->cm > 0u || t->unit_m) {
+        const double *bi = &Bm[i * nmc];
+        for (size_t l = 0; l < t->cm; ++l) {
+            s += bi[l] * t->col[t->m_first + l];
+        }
+        if (t->unit_m) {
+            s += bi[t->cm];
+        }
+    }
+    if (t->unit_b) {
+        const double *bi = &Bb[i * nbc];
+        for (size_t l = 0; l < t->cb; ++l) {
+            s += bi[l] * t->col[t->b_first + l];
+        }
+        s += bi[t->cb];
+    }
+    return s;
 }
 
 static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
@@ -378,41 +493,30 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
         wt[nx + p] = m->q1[p];
     }
 
-    /* T-step, 2: U'ay = A Uay + [Bm Bb] Uy, column by column (Uy unit upper). */
+    /* T-step, 2: U'ay = A Uay + [Bm Bb] Uy, column by column (Uy unit upper),
+     * three rows at a time sharing the column's loads. */
     const size_t m_first = nx + m->nm - m->nmc; /* first coupling Markov state */
     const size_t m_end = nx + m->nm;
     const size_t b_first = n - m->nbc;          /* first coupling constant */
+    tcol_t tc;
+    tc.nx = nx;
+    tc.m_first = m_first;
+    tc.b_first = b_first;
     for (size_t j = nx; j < n; ++j) {
         double *colj = &ud[VPMS_UD_IDX(0u, j)];
-        for (size_t i = 0; i < nx; ++i) {
-            const double *ai = &A[i * nx];
-            double s = 0.0;
-            for (size_t l = 0; l < nx; ++l) {
-                s += ai[l] * colj[l];
-            }
-            if (j >= m_first) {
-                const double *bi = &m->phi_am[i * m->nmc];
-                const double *uj = &colj[m_first];
-                const size_t cnt = ((j < m_end) ? j : m_end) - m_first;
-                for (size_t t = 0; t < cnt; ++t) {
-                    s += bi[t] * uj[t];
-                }
-                if (j < m_end) {
-                    s += bi[cnt];
-                }
-            }
-            if (j >= b_first) {
-                const double *bi = &m->phi_ab[i * m->nbc];
-                const double *uj = &colj[b_first];
-                const size_t cnt = j - b_first;
-                for (size_t t = 0; t < cnt; ++t) {
-                    s += bi[t] * uj[t];
-                }
-                s += bi[cnt];
-            }
-            tmp[i] = s;
+        tc.col = colj;
+        tc.cm = (j >= m_first) ? ((j < m_end) ? j : m_end) - m_first : 0u;
+        tc.unit_m = (j >= m_first && j < m_end);
+        tc.cb = (j >= b_first) ? j - b_first : 0u;
+        tc.unit_b = (j >= b_first);
+        size_t i = 0;
+        for (; i + 3u <= nx; i += 3u) {
+            tstep_rows3(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, i, &tmp[i]);
         }
-        for (size_t i = 0; i < nx; ++i) {
+        for (; i < nx; ++i) {
+            tmp[i] = tstep_row1(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, i);
+        }
+        for (i = 0; i < nx; ++i) {
             colj[i] = tmp[i];
         }
     }
@@ -432,8 +536,9 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
         double scale;
         double weight;
         if (dn > 0.0) {
-            scale = d * e / dn;
-            weight = d * qd / dn;
+            const double inv = 1.0 / dn;
+            scale = d * e * inv;
+            weight = d * qd * inv;
         } else {
             scale = 0.0;
             weight = d;
@@ -508,24 +613,16 @@ static vpms_status_t check_meas(const vpms_ud_t *f, const double *h, double r,
     return VPMS_OK;
 }
 
-/* f = U^T h, returns alpha = r + sum f_j^2 D_j; fills v = D f when v != NULL. */
-static double innov_var(const vpms_ud_t *flt, const double *h, double r,
-                        double *restrict fv, double *restrict v)
+/* f = U^T h, returns alpha = r + sum f_j^2 D_j. */
+static double innov_var(const vpms_ud_t *flt, const double *h, double r, double *restrict fv)
 {
     const double *ud = flt->ud;
     double alpha = r;
     for (size_t j = 0; j < flt->n; ++j) {
         const double *colj = &ud[VPMS_UD_IDX(0u, j)];
-        double s = h[j];
-        for (size_t i = 0; i < j; ++i) {
-            s += h[i] * colj[i];
-        }
+        const double s = h[j] + dot(h, colj, j);
         fv[j] = s;
-        const double vj = colj[j] * s;
-        if (v != NULL) {
-            v[j] = vj;
-        }
-        alpha += vj * s;
+        alpha += colj[j] * s * s;
     }
     return alpha;
 }
@@ -540,7 +637,7 @@ vpms_status_t vpms_ud_innov_var(const vpms_ud_t *f, const double *h, double r, d
     if (alpha == NULL) {
         return VPMS_E_NULL;
     }
-    *alpha = innov_var(f, h, r, work, NULL);
+    *alpha = innov_var(f, h, r, work);
     return VPMS_OK;
 }
 
@@ -559,36 +656,50 @@ vpms_status_t vpms_ud_nis(double innov, double alpha, double *nis)
     return VPMS_OK;
 }
 
-/* Bierman update with checked arguments; returns alpha. k: n, work: 2n. */
-static double bierman(vpms_ud_t *flt, const double *h, double r, double *restrict k,
-                      double *restrict work)
+/*
+ * Bierman update with checked arguments; returns alpha. k: n. One pass over
+ * the columns: f_j = (U^T h)_j from the old column j, then column j's update
+ * (columns are independent). A column with f_j = 0 is left as it is (lambda = 0,
+ * alpha unchanged); one division per other column.
+ */
+static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double *restrict k)
 {
     const size_t n = flt->n;
     double *ud = flt->ud;
-    double *fv = work;
-    double *v = work + n;
-    (void)innov_var(flt, h, r, fv, v);
-
-    double alpha = r + v[0] * fv[0];
-    ud[0] *= r / alpha;
-    k[0] = v[0];
-    for (size_t j = 1; j < n; ++j) {
-        double *colj = &ud[VPMS_UD_IDX(0u, j)];
+    double alpha = r;
+    double inv_alpha = 1.0 / r;
+    for (size_t j = 0; j < n; ++j) {
+        double *restrict colj = &ud[VPMS_UD_IDX(0u, j)];
+        const double fj = h[j] + dot(h, colj, j);
+        if (fj == 0.0) {
+            k[j] = 0.0;
+            continue;
+        }
+        const double vj = colj[j] * fj;
+        const double inv_prev = inv_alpha;
         const double alpha_prev = alpha;
-        const double vj = v[j];
-        alpha += vj * fv[j];
-        colj[j] *= alpha_prev / alpha;
-        const double lambda = -fv[j] / alpha_prev;
-        for (size_t i = 0; i < j; ++i) {
+        alpha = alpha_prev + vj * fj;
+        inv_alpha = 1.0 / alpha;
+        colj[j] *= alpha_prev * inv_alpha;
+        const double lambda = -fj * inv_prev;
+        size_t i = 0;
+        for (; i + 2u <= j; i += 2u) { /* pairs: the host's SLP vectoriser packs them */
+            const double u0 = colj[i], u1 = colj[i + 1u];
+            const double k0 = k[i], k1 = k[i + 1u];
+            colj[i] = u0 + lambda * k0;
+            colj[i + 1u] = u1 + lambda * k1;
+            k[i] = k0 + u0 * vj;
+            k[i + 1u] = k1 + u1 * vj;
+        }
+        if (i < j) {
             const double u = colj[i];
             colj[i] = u + lambda * k[i];
             k[i] += u * vj;
         }
         k[j] = vj;
     }
-    const double inv = 1.0 / alpha;
     for (size_t i = 0; i < n; ++i) {
-        k[i] *= inv;
+        k[i] *= inv_alpha;
     }
     return alpha;
 }
@@ -607,7 +718,7 @@ vpms_status_t vpms_ud_update_scalar(vpms_ud_t *f, const double *h, double r, dou
     if (!isfinite(innov)) {
         return VPMS_E_NONFINITE;
     }
-    const double alpha = bierman(f, h, r, k_out, work);
+    const double alpha = bierman(f, h, r, k_out);
     if (res != NULL) {
         res->alpha = alpha;
         res->nis = innov * innov / alpha;
@@ -647,7 +758,7 @@ vpms_status_t vpms_ud_update_seq(vpms_ud_t *f, size_t m, const double *h, const 
         for (size_t j = 0; j < n; ++j) {
             innov -= hi[j] * dx[j];
         }
-        const double alpha = bierman(f, hi, r[i], k, work);
+        const double alpha = bierman(f, hi, r[i], k);
         for (size_t j = 0; j < n; ++j) {
             dx[j] += k[j] * innov;
         }
