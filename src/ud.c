@@ -59,6 +59,19 @@ static void dot3_acc(const double *restrict a0, const double *restrict a1,
     s[2] = s2;
 }
 
+/* y[i] -= s x[i], i < len (pairs: packed on the host). */
+static void axpy_neg(double *restrict y, double s, const double *restrict x, size_t len)
+{
+    size_t i = 0;
+    for (; i + 2u <= len; i += 2u) {
+        y[i] -= s * x[i];
+        y[i + 1u] -= s * x[i + 1u];
+    }
+    if (i < len) {
+        y[i] -= s * x[i];
+    }
+}
+
 static int any_negative(const double *x, size_t len)
 {
     for (size_t i = 0; i < len; ++i) {
@@ -351,9 +364,7 @@ static void mwgs(double *restrict ud, size_t nx, double *restrict w, size_t len,
                 double *wi = &w[i * len];
                 const double s = dot(wi, c, len) * inv;
                 colj[i] = s;
-                for (size_t k = 0; k < len; ++k) {
-                    wi[k] -= s * wj[k];
-                }
+                axpy_neg(wi, s, wj, len);
             }
         } else {
             /* w_j has zero weighted norm: it carries no covariance. */
@@ -385,7 +396,16 @@ static void rank_one(double *restrict ud, size_t k, double *restrict a, double c
             const double b = cs * inv;
             c = c * dj * inv;
             colj[j] = dn;
-            for (size_t i = 0; i < j; ++i) {
+            size_t i = 0;
+            for (; i + 2u <= j; i += 2u) {
+                const double a0 = a[i] - s * colj[i];
+                const double a1 = a[i + 1u] - s * colj[i + 1u];
+                a[i] = a0;
+                a[i + 1u] = a1;
+                colj[i] += b * a0;
+                colj[i + 1u] += b * a1;
+            }
+            if (i < j) {
                 const double ai = a[i] - s * colj[i];
                 a[i] = ai;
                 colj[i] += b * ai;
@@ -476,11 +496,7 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
         double *wi = &w[i * len];
         for (size_t k = 0; k < nx; ++k) {
             const double *colk = &ud[VPMS_UD_IDX(0u, k)];
-            double s = ai[k];
-            for (size_t l = 0; l < k; ++l) {
-                s += ai[l] * colk[l];
-            }
-            wi[k] = s;
+            wi[k] = ai[k] + dot(ai, colk, k);
         }
         for (size_t p = 0; p < q; ++p) {
             wi[nx + p] = m->gamma_a[i * q + p];
