@@ -58,6 +58,15 @@ static void init_state(vpms_mech_t *m, const vpms_mech_config_t *cfg, const doub
     vpms_v3_zero(m->omega_prev);
     vpms_v3_zero(m->f_ecef);
     vpms_v3_zero(m->f_prev_ecef);
+    const double T = m->dt_s;
+    m->k_t12 = T / 12.0;
+    m->k_tt12 = T * T / 12.0;
+    m->k_tt60 = T * T / 60.0;
+    const double wt = VPMS_EARTH_RATE_RAD_S * T;
+    m->k_cor = 1.0 / (1.0 + wt * wt);
+    m->r3_cs[0] = 1.0; /* u0 t = 0 */
+    m->r3_cs[1] = 0.0;
+    m->r3_tick = 0;
     m->tick = 0;
     m->n_samples = 0;
     m->magic = MECH_MAGIC;
@@ -127,6 +136,12 @@ vpms_status_t vpms_mech_init_q(vpms_mech_t *m, const vpms_mech_config_t *cfg,
     return VPMS_OK;
 }
 
+/* th^2 below which the attitude increment uses its Taylor series (th < 0.1 rad). */
+#define MECH_SERIES_TH2 0.01
+/* Earth-rotation angle: exact cos/sin (libm) every this many ticks, a rotation
+ * of that base by a short series in between. */
+#define MECH_R3_RESYNC 1024u
+
 /* Compensated accumulation hi + lo += d (Fast2Sum; |hi| >= |d + lo|). */
 static void comp_add(double *hi, double *lo, double d)
 {
@@ -142,12 +157,17 @@ static void attitude_update(const double q[4], const double q_lo[4], const doubl
                             double q1[4], double q1_lo[4])
 {
     const double th2 = vpms_v3_dot(phi, phi);
-    const double th = sqrt(th2);
     double cm1, s; /* cos(th/2) - 1, sin(th/2)/th */
-    if (th < 1e-5) {
-        cm1 = -th2 / 8.0 + th2 * th2 / 384.0;
-        s = 0.5 - th2 / 48.0;
+    if (th2 < MECH_SERIES_TH2) {
+        /* Taylor series to th^8: the first term left out is below 3e-20
+         * relative for th < 0.1 rad (cm1: th^10 / (2^10 10!), s: th^10 / (2^11 11!)),
+         * under half an ulp; no sqrt, no sin, no division. */
+        cm1 = th2 * (-1.0 / 8.0 + th2 * (1.0 / 384.0 + th2 * (-1.0 / 46080.0
+                                                            + th2 * (1.0 / 10321920.0))));
+        s = 0.5 + th2 * (-1.0 / 48.0 + th2 * (1.0 / 3840.0 + th2 * (-1.0 / 645120.0
+                                                                + th2 * (1.0 / 185794560.0))));
     } else {
+        const double th = sqrt(th2);
         const double sq = sin(0.25 * th);
         cm1 = -2.0 * sq * sq;
         s = sin(0.5 * th) / th;
@@ -172,12 +192,11 @@ static void attitude_update(const double q[4], const double q_lo[4], const doubl
     }
 }
 
-/* x solving (E + K_w) x = y, w = T u: x = (y - w x y + (w.y) w) / (1 + |w|^2). */
-static void solve_e_plus_skew(const double w[3], const double y[3], double x[3])
+/* x solving (E + K_w) x = y, w = T u: x = (y - w x y + (w.y) w) s, s = 1 / (1 + |w|^2). */
+static void solve_e_plus_skew(const double w[3], const double y[3], double s, double x[3])
 {
     double c[3];
     vpms_v3_cross(w, y, c);
-    const double s = 1.0 / (1.0 + vpms_v3_dot(w, w));
     const double wy = vpms_v3_dot(w, y);
     for (int i = 0; i < 3; ++i) {
         x[i] = (y[i] - c[i] + wy * w[i]) * s;
@@ -227,7 +246,7 @@ static void rotation_vector(const vpms_mech_t *m, const double w1[3], double phi
         /* linear model through omega_k, omega_{k+1} */
         vpms_v3_cross(w0, w1, cone);
         for (int i = 0; i < 3; ++i) {
-            phi[i] = 0.5 * T * (w0[i] + w1[i]) + (T * T / 12.0) * cone[i];
+            phi[i] = 0.5 * T * (w0[i] + w1[i]) + m->k_tt12 * cone[i];
         }
         return;
     }
@@ -241,8 +260,8 @@ static void rotation_vector(const vpms_mech_t *m, const double w1[3], double phi
     vpms_v3_cross(w0, bc, t1);
     vpms_v3_cross(b, c, t2);
     for (int i = 0; i < 3; ++i) {
-        const double integ = (T / 12.0) * (8.0 * w0[i] + 5.0 * w1[i] - wm[i]);
-        phi[i] = integ + (T * T) * (t1[i] / 12.0 + t2[i] / 60.0);
+        const double integ = m->k_t12 * (8.0 * w0[i] + 5.0 * w1[i] - wm[i]);
+        phi[i] = integ + (m->k_tt12 * t1[i] + m->k_tt60 * t2[i]);
     }
 }
 
@@ -273,14 +292,35 @@ vpms_status_t vpms_mech_step(vpms_mech_t *m, const double omega_body[3], const d
     }
 
     /* 1. attitude */
-    double phi[3], q1[4], q1_lo[4], c1[3][3], r3[3][3], a1[3][3];
+    double phi[3], q1[4], q1_lo[4], c1[3][3], a1[3][3];
     rotation_vector(m, omega_body, phi);
     attitude_update(m->q_inertial, m->q_lo, phi, q1, q1_lo);
     const uint64_t tick1 = m->tick + 1u;
-    const double t1 = (double)tick1 * T;
+    double ce, se; /* cos, sin of u0 t1 */
+    uint64_t r3_base = m->r3_tick;
+    if (tick1 > r3_base && tick1 - r3_base < MECH_R3_RESYNC) {
+        /* rotate the base angle's exact cos, sin by x = u0 (j T), j < 1024:
+         * x < 1.5e-3 rad (rate >= 50 Hz), series exact to rounding (first
+         * terms left out x^6 / 720, x^7 / 5040), no drift between bases */
+        const double x = VPMS_EARTH_RATE_RAD_S * ((double)(tick1 - r3_base) * T);
+        const double x2 = x * x;
+        const double cx = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0));
+        const double sx = x * (1.0 + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0)));
+        ce = m->r3_cs[0] * cx - m->r3_cs[1] * sx;
+        se = m->r3_cs[1] * cx + m->r3_cs[0] * sx;
+    } else {
+        const double ang = VPMS_EARTH_RATE_RAD_S * ((double)tick1 * T);
+        ce = cos(ang);
+        se = sin(ang);
+        r3_base = tick1;
+    }
     vpms_q_to_m3(q1, c1);
-    vpms_m3_r3(VPMS_EARTH_RATE_RAD_S * t1, r3);
-    vpms_m3_mul((const double (*)[3])r3, (const double (*)[3])c1, a1);
+    /* A = R3 C with R3 = [[c, s, 0], [-s, c, 0], [0, 0, 1]] */
+    for (int j = 0; j < 3; ++j) {
+        a1[0][j] = ce * c1[0][j] + se * c1[1][j];
+        a1[1][j] = ce * c1[1][j] - se * c1[0][j];
+        a1[2][j] = c1[2][j];
+    }
 
     /* 2. specific force, ECS, quadrature of the tick values */
     double f1[3], qf[3];
@@ -289,7 +329,7 @@ vpms_status_t vpms_mech_step(vpms_mech_t *m, const double omega_body[3], const d
         if (m->n_samples < 2) {
             qf[i] = 0.5 * T * (m->f_ecef[i] + f1[i]);
         } else {
-            qf[i] = (T / 12.0) * (8.0 * m->f_ecef[i] + 5.0 * f1[i] - m->f_prev_ecef[i]);
+            qf[i] = m->k_t12 * (8.0 * m->f_ecef[i] + 5.0 * f1[i] - m->f_prev_ecef[i]);
         }
     }
 
@@ -308,13 +348,13 @@ vpms_status_t vpms_mech_step(vpms_mech_t *m, const double omega_body[3], const d
     for (int i = 0; i < 3; ++i) {
         rhs[i] = m->u_ecef[i] + qf[i] + 0.5 * T * (m->g_ecef[i] + g1[i]) - cu[i];
     }
-    solve_e_plus_skew(w, rhs, u1);
+    solve_e_plus_skew(w, rhs, m->k_cor, u1);
     rel_accel(f1, g1, u1, du1);
     for (int i = 0; i < 3; ++i) {
         r1[i] = m->r_ecef[i];
         r1_lo[i] = m->r_lo[i];
         comp_add(&r1[i], &r1_lo[i], 0.5 * T * (m->u_ecef[i] + u1[i])
-                                    + (T * T / 12.0) * (m->du_ecef[i] - du1[i]));
+                                    + m->k_tt12 * (m->du_ecef[i] - du1[i]));
     }
     if (!vpms_v3_isfinite(r1) || !vpms_v3_isfinite(u1) || !vpms_v3_isfinite(du1)
         || !vpms_m3_isfinite((const double (*)[3])a1)) {
@@ -337,6 +377,11 @@ vpms_status_t vpms_mech_step(vpms_mech_t *m, const double omega_body[3], const d
     vpms_v3_copy(u1, m->u_ecef);
     vpms_v3_copy(du1, m->du_ecef);
     vpms_v3_copy(g1, m->g_ecef);
+    if (r3_base == tick1) {
+        m->r3_cs[0] = ce;
+        m->r3_cs[1] = se;
+        m->r3_tick = tick1;
+    }
     m->tick = tick1;
     if (m->n_samples < 3u) {
         m->n_samples++;

@@ -125,6 +125,12 @@ typedef struct {
     double omega_prev[3];          /**< omega at t_{k-1} */
     double f_ecef[3];              /**< f = A n at t_k, ECS */
     double f_prev_ecef[3];         /**< f at t_{k-1}, ECS */
+    double k_t12;                  /**< T / 12, s */
+    double k_tt12;                 /**< T^2 / 12, s^2 */
+    double k_tt60;                 /**< T^2 / 60, s^2 */
+    double k_cor;                  /**< 1 / (1 + (u0 T)^2), implicit Coriolis solve */
+    double r3_cs[2];               /**< cos, sin of u0 t at tick r3_tick (exact, libm) */
+    uint64_t r3_tick;              /**< base tick of r3_cs */
     uint32_t magic;                /**< set by init */
 } vpms_mech_t;
 
