@@ -71,7 +71,9 @@ double vpms_v3_norm(const double a[3])
 
 int vpms_v3_isfinite(const double a[3])
 {
-    return isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]);
+    /* x - x is +0 for finite x and NaN otherwise (no fast-math: not folded);
+     * branch-free, the same answer as three isfinite() */
+    return ((a[0] - a[0]) + (a[1] - a[1]) + (a[2] - a[2])) == 0.0;
 }
 
 /* ---- 3x3 matrices ------------------------------------------------------- */
@@ -247,7 +249,11 @@ double vpms_m3_det(const double a[3][3])
 
 int vpms_m3_isfinite(const double a[3][3])
 {
-    return vpms_v3_isfinite(a[0]) && vpms_v3_isfinite(a[1]) && vpms_v3_isfinite(a[2]);
+    double acc = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        acc += (a[i][0] - a[i][0]) + (a[i][1] - a[i][1]) + (a[i][2] - a[i][2]);
+    }
+    return acc == 0.0; /* see vpms_v3_isfinite */
 }
 
 double vpms_m3_angle_between(const double a[3][3], const double b[3][3])
