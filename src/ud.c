@@ -26,7 +26,7 @@ static int all_finite(const double *x, size_t len)
 }
 
 /* sum_{i < len} a[i] b[i], four partial sums (fixed order: host and target agree). */
-static double dot(const double *restrict a, const double *restrict b, size_t len)
+static inline double dot(const double *restrict a, const double *restrict b, size_t len)
 {
     double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
     size_t i = 0;
@@ -57,6 +57,41 @@ static void dot3_acc(const double *restrict a0, const double *restrict a1,
     s[0] = s0;
     s[1] = s1;
     s[2] = s2;
+}
+
+/*
+ * s[r] += sum_{t < len} a[r ld + t] z[t] for the nine rows of a 9-row block
+ * (the navigation block of this system): one load of z[t] per nine
+ * multiply-adds, nine accumulators in registers (x86-64 and the M7's 16 double
+ * registers). Same order per row as dot3_acc.
+ */
+static inline void rows9_acc(const double *restrict a, size_t ld, const double *restrict z,
+                             size_t len, double *restrict s)
+{
+    double s0 = s[0], s1 = s[1], s2 = s[2], s3 = s[3], s4 = s[4];
+    double s5 = s[5], s6 = s[6], s7 = s[7], s8 = s[8];
+    for (size_t t = 0; t < len; ++t) {
+        const double zt = z[t];
+        const double *at = &a[t];
+        s0 += at[0] * zt;
+        s1 += at[ld] * zt;
+        s2 += at[2u * ld] * zt;
+        s3 += at[3u * ld] * zt;
+        s4 += at[4u * ld] * zt;
+        s5 += at[5u * ld] * zt;
+        s6 += at[6u * ld] * zt;
+        s7 += at[7u * ld] * zt;
+        s8 += at[8u * ld] * zt;
+    }
+    s[0] = s0;
+    s[1] = s1;
+    s[2] = s2;
+    s[3] = s3;
+    s[4] = s4;
+    s[5] = s5;
+    s[6] = s6;
+    s[7] = s7;
+    s[8] = s8;
 }
 
 /* y[i] -= s x[i], i < len (pairs: packed on the host). */
@@ -450,6 +485,30 @@ static void tstep_rows3(const tcol_t *t, const double *A, const double *Bm, size
     out[2] = s[2];
 }
 
+/* The nine rows at once (nx = 9, the navigation block); same sums as tstep_rows3. */
+static void tstep_rows9(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
+                        const double *Bb, size_t nbc, double *restrict out)
+{
+    for (size_t r = 0; r < 9u; ++r) {
+        out[r] = 0.0;
+    }
+    rows9_acc(A, 9u, t->col, 9u, out);
+    if (t->cm > 0u || t->unit_m) {
+        rows9_acc(Bm, nmc, &t->col[t->m_first], t->cm, out);
+        if (t->unit_m) {
+            for (size_t r = 0; r < 9u; ++r) {
+                out[r] += Bm[r * nmc + t->cm];
+            }
+        }
+    }
+    if (t->unit_b) {
+        rows9_acc(Bb, nbc, &t->col[t->b_first], t->cb, out);
+        for (size_t r = 0; r < 9u; ++r) {
+            out[r] += Bb[r * nbc + t->cb];
+        }
+    }
+}
+
 static double tstep_row1(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
                          const double *Bb, size_t nbc, size_t i)
 {
@@ -526,6 +585,10 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
         tc.cb = (j >= b_first) ? j - b_first : 0u;
         tc.unit_b = (j >= b_first);
         size_t i = 0;
+        if (nx == 9u) {
+            tstep_rows9(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, tmp);
+            i = nx;
+        }
         for (; i + 3u <= nx; i += 3u) {
             tstep_rows3(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, i, &tmp[i]);
         }
@@ -699,7 +762,19 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
         colj[j] *= alpha_prev * inv_alpha;
         const double lambda = -fj * inv_prev;
         size_t i = 0;
-        for (; i + 2u <= j; i += 2u) { /* pairs: the host's SLP vectoriser packs them */
+        for (; i + 4u <= j; i += 4u) { /* pairs: the host's SLP vectoriser packs them */
+            const double u0 = colj[i], u1 = colj[i + 1u], u2 = colj[i + 2u], u3 = colj[i + 3u];
+            const double k0 = k[i], k1 = k[i + 1u], k2 = k[i + 2u], k3 = k[i + 3u];
+            colj[i] = u0 + lambda * k0;
+            colj[i + 1u] = u1 + lambda * k1;
+            colj[i + 2u] = u2 + lambda * k2;
+            colj[i + 3u] = u3 + lambda * k3;
+            k[i] = k0 + u0 * vj;
+            k[i + 1u] = k1 + u1 * vj;
+            k[i + 2u] = k2 + u2 * vj;
+            k[i + 3u] = k3 + u3 * vj;
+        }
+        for (; i + 2u <= j; i += 2u) {
             const double u0 = colj[i], u1 = colj[i + 1u];
             const double k0 = k[i], k1 = k[i + 1u];
             colj[i] = u0 + lambda * k0;
