@@ -250,7 +250,12 @@ vpms_status_t vpms_ud_cov_diag(const vpms_ud_t *f, double *diag_out)
     for (size_t j = 0; j < f->n; ++j) {
         const double *col = &ud[VPMS_UD_IDX(0u, j)];
         const double d = col[j];
-        for (size_t i = 0; i < j; ++i) {
+        size_t i = 0;
+        for (; i + 2u <= j; i += 2u) { /* pairs: packed on the host */
+            diag_out[i] += col[i] * col[i] * d;
+            diag_out[i + 1u] += col[i + 1u] * col[i + 1u] * d;
+        }
+        if (i < j) {
             diag_out[i] += col[i] * col[i] * d;
         }
         diag_out[j] = d;
