@@ -13,16 +13,18 @@
  */
 static int all_finite(const double *x, size_t len)
 {
-    double acc0 = 0.0, acc1 = 0.0;
+    double acc0 = 0.0, acc1 = 0.0, acc2 = 0.0, acc3 = 0.0;
     size_t i = 0;
-    for (; i + 1u < len; i += 2u) {
+    for (; i + 4u <= len; i += 4u) {
         acc0 += x[i] - x[i];
         acc1 += x[i + 1u] - x[i + 1u];
+        acc2 += x[i + 2u] - x[i + 2u];
+        acc3 += x[i + 3u] - x[i + 3u];
     }
-    if (i < len) {
+    for (; i < len; ++i) {
         acc0 += x[i] - x[i];
     }
-    return (acc0 + acc1) == 0.0;
+    return ((acc0 + acc1) + (acc2 + acc3)) == 0.0;
 }
 
 /* sum_{i < len} a[i] b[i], four partial sums (fixed order: host and target agree). */
