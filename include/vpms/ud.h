@@ -77,9 +77,26 @@
  * 3 scalars) 22407 multiply-adds. A dense Thornton update at n = 51 is ~0.26 M.
  * IMU1 filter (n = 39; nx = 9, nm = 6 all coupling, nb = 24, nbc = 21, q = 6):
  * time update 8575, scalar 2223, cycle 15244.
- * Measured (x86-64, gcc -O2, callgrind, make bench): ~7.6 instructions per
- * multiply-add; the cycle is 0.64x the efficient conventional filter and 0.02x
- * the naive dense one at n = 51.
+ * Measured (x86-64, gcc -O2, callgrind, make bench): 109.4 k instructions per
+ * cycle at n = 51 (4.9 per multiply-add; 169.4 k before issue 11), 77.9 k at
+ * n = 39; 0.41x the efficient conventional filter, 0.013x the naive dense one
+ * and 0.97x a block-sparse Eigen 3 filter doing the same work with SSE2
+ * (tools/bench/peer_eigen; key ud_over_eigen_block_n51).
+ *
+ * ## How the inner loops are written (issue 11)
+ * Plain C arithmetic only, in a fixed order, so that the host and the M7 give
+ * bit-identical results (no FMA contraction, no reassociation):
+ * - Bierman: one pass over the columns; f_j = (U^T h)_j comes from the old
+ *   column j just before that column is updated; one division per column
+ *   (1 / alpha_j, reused as 1 / alpha_{j-1} for the next); columns with
+ *   f_j = 0 (h zero up to j) are skipped.
+ * - T-step: the nine navigation rows of A Uay + B Uy at once (one load of the
+ *   column per nine multiply-adds, nine accumulators), three rows at a time
+ *   for other nx; Agee-Turner with one division per column, zero a_j skipped.
+ * - Dot products keep four partial sums, element-wise loops run in pairs or
+ *   fours: gcc's SLP vectoriser packs them on the host (same operations, same
+ *   order), the M7 runs them as scalars.
+ * - Finiteness checks are branch-free: x - x is 0 for finite x, NaN otherwise.
  *
  * ## Failure modes
  * Every function checks all its arguments first and returns the first failure
@@ -268,6 +285,12 @@ vpms_status_t vpms_ud_update_seq(vpms_ud_t *f, size_t m, const double *h, const 
 
 /**
  * @brief Consistency check: every D(j) finite and >= 0, every U(i,j) finite.
+ *
+ * Cost: one branch-free sweep of the packed array (~2.5 instructions per
+ * element on x86-64: 1326 elements at n = 51) and an O(n) sign test of D; only
+ * when that fails does a column-by-column search find the first bad column.
+ * A full sweep is needed for the meaning (a corrupted U element is invisible to
+ * D); a caller that wants it cheaper still runs it less often than every epoch.
  * @param bad_index optional: the first offending state index (n if none)
  * @return VPMS_OK; VPMS_E_NULL; VPMS_E_NOT_POSDEF (a D negative or non-finite);
  *         VPMS_E_NONFINITE (a U element non-finite; index = its column).
