@@ -10,7 +10,7 @@ PEER_EIGEN    := $(BUILD)/bench/peer_eigen_block
 PEER_EIGEN_FLAGS := -std=c++14 -O2 -g -Wall -Wextra -Werror -ffp-contract=off -DEIGEN_NO_MALLOC \
                     -isystem $(EIGEN_INC)
 
-$(PEER_EIGEN): tools/bench/peer_eigen/bench_eigen_block.cpp $(LIB) $(SIMLIB) $(TSUPLIB) $(HDRS) \
+$(PEER_EIGEN): tools/bench/peer_eigen/bench_eigen_block.cpp tools/bench/peer_eigen/eigen_block.hpp $(LIB) $(SIMLIB) $(TSUPLIB) $(HDRS) \
                $(BUILD)/bench/bench_ud
 	@mkdir -p $(@D)
 	$(CXX) $(PEER_EIGEN_FLAGS) $(HOST_CPPFLAGS) $< -o $@ $(TSUPLIB) $(SIMLIB) $(LIB) -lm

@@ -742,11 +742,40 @@ vpms_status_t vpms_ud_nis(double innov, double alpha, double *nis)
     return VPMS_OK;
 }
 
+/* The scalars of one Bierman column j: lambda_j and v_j = D_j f_j. */
+typedef struct {
+    double lambda, v;
+} bcol_t;
+
+/*
+ * Column j's diagonal and the running alpha (and 1 / alpha) from f_j: one
+ * division. f_j = 0 leaves D_j and alpha as they are (lambda = v = 0, the
+ * column's update then changes nothing).
+ */
+static bcol_t bierman_col(double *restrict dj, double fj, double *restrict alpha,
+                          double *restrict inv_alpha)
+{
+    bcol_t c;
+    if (fj == 0.0) {
+        c.lambda = 0.0;
+        c.v = 0.0;
+        return c;
+    }
+    c.v = *dj * fj;
+    const double inv_prev = *inv_alpha, alpha_prev = *alpha;
+    *alpha = alpha_prev + c.v * fj;
+    *inv_alpha = 1.0 / *alpha;
+    *dj *= alpha_prev * *inv_alpha;
+    c.lambda = -fj * inv_prev;
+    return c;
+}
+
 /*
  * Bierman update with checked arguments; returns alpha. k: n. One pass over
- * the columns: f_j = (U^T h)_j from the old column j, then column j's update
- * (columns are independent). A column with f_j = 0 is left as it is (lambda = 0,
- * alpha unchanged); one division per other column.
+ * the columns, two at a time (j, j + 1): f_j, f_{j+1} = (U^T h) from the old
+ * columns in one sweep, then both columns' updates and the running gain
+ * k_i <- k_i + U(i, j) v_j in one sweep (k loaded and stored once per pair).
+ * The same operations in the same order as column after column.
  */
 static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double *restrict k)
 {
@@ -754,47 +783,69 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
     double *ud = flt->ud;
     double alpha = r;
     double inv_alpha = 1.0 / r;
-    for (size_t j = 0; j < n; ++j) {
-        double *restrict colj = &ud[VPMS_UD_IDX(0u, j)];
-        const double fj = h[j] + dot(h, colj, j);
-        if (fj == 0.0) {
-            k[j] = 0.0;
-            continue;
-        }
-        const double vj = colj[j] * fj;
-        const double inv_prev = inv_alpha;
-        const double alpha_prev = alpha;
-        alpha = alpha_prev + vj * fj;
-        inv_alpha = 1.0 / alpha;
-        colj[j] *= alpha_prev * inv_alpha;
-        const double lambda = -fj * inv_prev;
+    size_t j = 0;
+    for (; j + 2u <= n; j += 2u) {
+        double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
+        double *restrict c1 = &ud[VPMS_UD_IDX(0u, j + 1u)];
+        double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0;
         size_t i = 0;
-        for (; i + 4u <= j; i += 4u) { /* pairs: the host's SLP vectoriser packs them */
-            const double u0 = colj[i], u1 = colj[i + 1u], u2 = colj[i + 2u], u3 = colj[i + 3u];
-            const double k0 = k[i], k1 = k[i + 1u], k2 = k[i + 2u], k3 = k[i + 3u];
-            colj[i] = u0 + lambda * k0;
-            colj[i + 1u] = u1 + lambda * k1;
-            colj[i + 2u] = u2 + lambda * k2;
-            colj[i + 3u] = u3 + lambda * k3;
-            k[i] = k0 + u0 * vj;
-            k[i + 1u] = k1 + u1 * vj;
-            k[i + 2u] = k2 + u2 * vj;
-            k[i + 3u] = k3 + u3 * vj;
-        }
-        for (; i + 2u <= j; i += 2u) {
-            const double u0 = colj[i], u1 = colj[i + 1u];
-            const double k0 = k[i], k1 = k[i + 1u];
-            colj[i] = u0 + lambda * k0;
-            colj[i + 1u] = u1 + lambda * k1;
-            k[i] = k0 + u0 * vj;
-            k[i + 1u] = k1 + u1 * vj;
+        for (; i + 2u <= j; i += 2u) { /* pairs: packed on the host */
+            a0 += h[i] * c0[i];
+            a1 += h[i + 1u] * c0[i + 1u];
+            b0 += h[i] * c1[i];
+            b1 += h[i + 1u] * c1[i + 1u];
         }
         if (i < j) {
-            const double u = colj[i];
-            colj[i] = u + lambda * k[i];
-            k[i] += u * vj;
+            a0 += h[i] * c0[i];
+            b0 += h[i] * c1[i];
         }
-        k[j] = vj;
+        const double f0 = h[j] + (a0 + a1);
+        const double f1 = h[j + 1u] + ((b0 + b1) + h[j] * c1[j]);
+        const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
+        const bcol_t q = bierman_col(&c1[j + 1u], f1, &alpha, &inv_alpha);
+        for (i = 0; i + 2u <= j; i += 2u) {
+            const double k0 = k[i], k1 = k[i + 1u];
+            const double u0 = c0[i], u1 = c0[i + 1u];
+            const double w0 = c1[i], w1 = c1[i + 1u];
+            c0[i] = u0 + p.lambda * k0;
+            c0[i + 1u] = u1 + p.lambda * k1;
+            const double m0 = k0 + u0 * p.v, m1 = k1 + u1 * p.v; /* k after column j */
+            c1[i] = w0 + q.lambda * m0;
+            c1[i + 1u] = w1 + q.lambda * m1;
+            k[i] = m0 + w0 * q.v;
+            k[i + 1u] = m1 + w1 * q.v;
+        }
+        if (i < j) {
+            const double k0 = k[i], u0 = c0[i], w0 = c1[i];
+            c0[i] = u0 + p.lambda * k0;
+            const double m0 = k0 + u0 * p.v;
+            c1[i] = w0 + q.lambda * m0;
+            k[i] = m0 + w0 * q.v;
+        }
+        const double wj = c1[j]; /* k_j after column j is v_j */
+        c1[j] = wj + q.lambda * p.v;
+        k[j] = p.v + wj * q.v;
+        k[j + 1u] = q.v;
+    }
+    if (j < n) { /* odd n: the last column alone */
+        double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
+        const double f0 = h[j] + dot(h, c0, j);
+        const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
+        size_t i = 0;
+        for (; i + 2u <= j; i += 2u) {
+            const double u0 = c0[i], u1 = c0[i + 1u];
+            const double k0 = k[i], k1 = k[i + 1u];
+            c0[i] = u0 + p.lambda * k0;
+            c0[i + 1u] = u1 + p.lambda * k1;
+            k[i] = k0 + u0 * p.v;
+            k[i + 1u] = k1 + u1 * p.v;
+        }
+        if (i < j) {
+            const double u0 = c0[i];
+            c0[i] = u0 + p.lambda * k[i];
+            k[i] += u0 * p.v;
+        }
+        k[j] = p.v;
     }
     for (size_t i = 0; i < n; ++i) {
         k[i] *= inv_alpha;
