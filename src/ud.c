@@ -61,41 +61,6 @@ static void dot3_acc(const double *restrict a0, const double *restrict a1,
     s[2] = s2;
 }
 
-/*
- * s[r] += sum_{t < len} a[r ld + t] z[t] for the nine rows of a 9-row block
- * (the navigation block of this system): one load of z[t] per nine
- * multiply-adds, nine accumulators in registers (x86-64 and the M7's 16 double
- * registers). Same order per row as dot3_acc.
- */
-static inline void rows9_acc(const double *restrict a, size_t ld, const double *restrict z,
-                             size_t len, double *restrict s)
-{
-    double s0 = s[0], s1 = s[1], s2 = s[2], s3 = s[3], s4 = s[4];
-    double s5 = s[5], s6 = s[6], s7 = s[7], s8 = s[8];
-    for (size_t t = 0; t < len; ++t) {
-        const double zt = z[t];
-        const double *at = &a[t];
-        s0 += at[0] * zt;
-        s1 += at[ld] * zt;
-        s2 += at[2u * ld] * zt;
-        s3 += at[3u * ld] * zt;
-        s4 += at[4u * ld] * zt;
-        s5 += at[5u * ld] * zt;
-        s6 += at[6u * ld] * zt;
-        s7 += at[7u * ld] * zt;
-        s8 += at[8u * ld] * zt;
-    }
-    s[0] = s0;
-    s[1] = s1;
-    s[2] = s2;
-    s[3] = s3;
-    s[4] = s4;
-    s[5] = s5;
-    s[6] = s6;
-    s[7] = s7;
-    s[8] = s8;
-}
-
 /* y[i] -= s x[i], i < len (pairs: packed on the host). */
 static void axpy_neg(double *restrict y, double s, const double *restrict x, size_t len)
 {
@@ -492,29 +457,65 @@ static void tstep_rows3(const tcol_t *t, const double *A, const double *Bm, size
     out[2] = s[2];
 }
 
-/* The nine rows at once (nx = 9, the navigation block); same sums as tstep_rows3. */
-static void tstep_rows9(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
-                        const double *Bb, size_t nbc, double *restrict out)
+/* s_r += M[r ld + t] zt for the nine rows r (local to tstep_col9). */
+#define ACC9(M, ld, zt)                                                            \
+    do {                                                                           \
+        s0 += (M)[0] * (zt);                                                       \
+        s1 += (M)[(ld)] * (zt);                                                    \
+        s2 += (M)[2u * (ld)] * (zt);                                               \
+        s3 += (M)[3u * (ld)] * (zt);                                               \
+        s4 += (M)[4u * (ld)] * (zt);                                               \
+        s5 += (M)[5u * (ld)] * (zt);                                               \
+        s6 += (M)[6u * (ld)] * (zt);                                               \
+        s7 += (M)[7u * (ld)] * (zt);                                               \
+        s8 += (M)[8u * (ld)] * (zt);                                               \
+    } while (0)
+
+/*
+ * Column j of A Uay + B Uy for nx = 9 (the navigation block), written over the
+ * column's nine top entries: nine accumulators in registers through the A,
+ * Bm and Bb sums (one load of the column per nine multiply-adds; x86-64 and
+ * the M7's 16 double registers hold them). Same sums, same order as
+ * tstep_rows3 / tstep_row1.
+ */
+static void tstep_col9(const tcol_t *t, const double *restrict A, const double *restrict Bm,
+                       size_t nmc, const double *restrict Bb, size_t nbc, double *restrict col)
 {
-    for (size_t r = 0; r < 9u; ++r) {
-        out[r] = 0.0;
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0;
+    double s5 = 0.0, s6 = 0.0, s7 = 0.0, s8 = 0.0;
+    for (size_t l = 0; l < 9u; ++l) {
+        const double z = col[l];
+        ACC9(&A[l], 9u, z);
     }
-    rows9_acc(A, 9u, t->col, 9u, out);
     if (t->cm > 0u || t->unit_m) {
-        rows9_acc(Bm, nmc, &t->col[t->m_first], t->cm, out);
+        const double *zm = &col[t->m_first];
+        for (size_t l = 0; l < t->cm; ++l) {
+            const double z = zm[l];
+            ACC9(&Bm[l], nmc, z);
+        }
         if (t->unit_m) {
-            for (size_t r = 0; r < 9u; ++r) {
-                out[r] += Bm[r * nmc + t->cm];
-            }
+            ACC9(&Bm[t->cm], nmc, 1.0);
         }
     }
     if (t->unit_b) {
-        rows9_acc(Bb, nbc, &t->col[t->b_first], t->cb, out);
-        for (size_t r = 0; r < 9u; ++r) {
-            out[r] += Bb[r * nbc + t->cb];
+        const double *zb = &col[t->b_first];
+        for (size_t l = 0; l < t->cb; ++l) {
+            const double z = zb[l];
+            ACC9(&Bb[l], nbc, z);
         }
+        ACC9(&Bb[t->cb], nbc, 1.0);
     }
+    col[0] = s0;
+    col[1] = s1;
+    col[2] = s2;
+    col[3] = s3;
+    col[4] = s4;
+    col[5] = s5;
+    col[6] = s6;
+    col[7] = s7;
+    col[8] = s8;
 }
+#undef ACC9
 
 static double tstep_row1(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
                          const double *Bb, size_t nbc, size_t i)
@@ -591,11 +592,11 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
         tc.unit_m = (j >= m_first && j < m_end);
         tc.cb = (j >= b_first) ? j - b_first : 0u;
         tc.unit_b = (j >= b_first);
-        size_t i = 0;
         if (nx == 9u) {
-            tstep_rows9(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, tmp);
-            i = nx;
+            tstep_col9(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, colj);
+            continue;
         }
+        size_t i = 0;
         for (; i + 3u <= nx; i += 3u) {
             tstep_rows3(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, i, &tmp[i]);
         }
