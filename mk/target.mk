@@ -1,0 +1,82 @@
+# ---- Emulated Cortex-M7 (issue 11): example firmware, target test, M7 figures ----
+#   make target-build   the recorded stream, host replay, firmware ELF, QEMU plugin
+#   make target-test    host replay + the firmware under qemu-system-arm -M mps2-an500:
+#                       outputs bit-identical to the host run (part of make check)
+#   make target-bench   M7 instruction counts (TCG plugin), stack, sizes (keys m7_*)
+#   make cross          also: static worst-case stack from -fcallgraph-info=su
+# The firmware links the unmodified make-cross library $(XBUILD)/libvpms.a.
+TGT          := $(BUILD)/target
+TGT_DURATION ?= 2
+FW_DIR       := port/cortexm/mps2
+FW_LD        := $(FW_DIR)/mps2-an500.ld
+FW_HDRS      := $(wildcard $(FW_DIR)/*.h) $(HDRS)
+FW_SRCS      := $(FW_DIR)/startup.c $(FW_DIR)/semihost.c $(FW_DIR)/main.c $(FW_DIR)/fw_app.c
+FW_OBJS      := $(FW_SRCS:$(FW_DIR)/%.c=$(TGT)/fw/%.o) $(TGT)/fw/stream.o
+FW_ELF       := $(TGT)/vpms-fw.elf
+TGT_RECORD   := $(TGT)/vpms-target-record
+TGT_STREAM   := $(TGT)/stream.c
+TGT_REPLAY   := $(TGT)/host-replay
+TGT_PLUGIN   := $(TGT)/insn_plugin.so
+TGT_CPPFLAGS := $(HOST_CPPFLAGS) -I$(FW_DIR)
+M7_BENCH     := $(BUILD)/bench/m7_bench
+
+.PHONY: target-build target-test target-bench target-stack
+
+$(TGT_RECORD): tools/target/vpms-target-record.c $(FW_DIR)/fw_app.c $(SIMLIB) $(LIB) $(FW_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(TGT_CPPFLAGS) tools/target/vpms-target-record.c \
+	  $(FW_DIR)/fw_app.c tools/target/host_marks.c -o $@ $(SIMLIB) $(LIB) $(LDLIBS_HOST)
+
+# The stream is regenerated whenever the recorder (or the library under it) changes.
+$(TGT_STREAM): $(TGT_RECORD)
+	$(TGT_RECORD) --duration $(TGT_DURATION) --seed 1 --out $@
+
+$(TGT_REPLAY): tools/target/host_replay.c tools/target/host_marks.c $(FW_DIR)/fw_app.c $(TGT_STREAM) $(LIB) $(FW_HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(TGT_CPPFLAGS) tools/target/host_replay.c \
+	  tools/target/host_marks.c $(FW_DIR)/fw_app.c $(TGT_STREAM) -o $@ $(LIB) $(LDLIBS_HOST)
+
+# Firmware: the core's warnings and the make-cross flags (XFLAGS).
+$(TGT)/fw/%.o: $(FW_DIR)/%.c $(FW_HDRS)
+	@mkdir -p $(@D)
+	$(XCC) $(CORE_WARN) $(XFLAGS) $(CPPFLAGS) -I$(FW_DIR) -c $< -o $@
+$(TGT)/fw/stream.o: $(TGT_STREAM) $(FW_HDRS)
+	@mkdir -p $(@D)
+	$(XCC) $(CORE_WARN) $(XFLAGS) $(CPPFLAGS) -I$(FW_DIR) -c $< -o $@
+
+$(FW_ELF): $(FW_OBJS) $(XBUILD)/libvpms.a $(FW_LD)
+	$(XCC) $(XFLAGS) -nostartfiles --specs=nosys.specs -T $(FW_LD) -Wl,--gc-sections \
+	  -Wl,-Map,$(TGT)/vpms-fw.map $(FW_OBJS) $(XBUILD)/libvpms.a -lm -o $@
+
+# QEMU TCG plugin (host shared object; API v1 declared in the source).
+$(TGT_PLUGIN): tools/target/insn_plugin.c
+	@mkdir -p $(@D)
+	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -fPIC -shared $< -o $@
+
+target-build: $(FW_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)
+
+target-test: target-build
+	@sh tools/target/target-test.sh $(BUILD)
+
+# Static stack: the core again with -fstack-usage -fcallgraph-info=su (same
+# code as the library; the flags only write .su/.ci files), chains summed.
+XSU_OBJS := $(CORE_SRCS:src/%.c=$(XBUILD)/su/%.o)
+$(XBUILD)/su/%.o: src/%.c $(HDRS)
+	@mkdir -p $(@D)
+	$(XCC) $(CORE_WARN) $(XFLAGS) $(CPPFLAGS) -fstack-usage -fcallgraph-info=su -c $< -o $@
+target-stack: $(XSU_OBJS)
+	@$(PYTHON) tools/target/stack-chain.py vpms_step,vpms_run_tick,vpms_init $(XSU_OBJS:%.o=%.ci) \
+	  | tee $(XBUILD)/stack-chain.txt
+cross: target-stack
+
+# Bench: bench.sh protocol wrapper (--list prints nothing, --report the m7_* keys).
+$(M7_BENCH): tools/target/bench-m7.sh target-build
+	@mkdir -p $(@D)
+	printf '#!/bin/sh\nexec sh "%s/tools/target/bench-m7.sh" "%s" "$$@"\n' "$(CURDIR)" "$(abspath $(BUILD))" > $@
+	chmod +x $@
+bench: $(M7_BENCH)
+BENCH_EXTRA += $(M7_BENCH)
+target-bench: $(M7_BENCH)
+	@$(M7_BENCH) --report
+
+CHECK_BUILD += target-build
+CHECK_RUN   += tools/target/target-test.sh
