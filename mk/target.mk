@@ -43,16 +43,24 @@ $(TGT)/fw/stream.o: $(TGT_STREAM) $(FW_HDRS)
 	@mkdir -p $(@D)
 	$(XCC) $(CORE_WARN) $(XFLAGS) $(CPPFLAGS) -I$(FW_DIR) -c $< -o $@
 
+FW_LINK = $(XCC) $(XFLAGS) -nostartfiles --specs=nosys.specs -T $(FW_LD) -Wl,--gc-sections
 $(FW_ELF): $(FW_OBJS) $(XBUILD)/libvpms.a $(FW_LD)
-	$(XCC) $(XFLAGS) -nostartfiles --specs=nosys.specs -T $(FW_LD) -Wl,--gc-sections \
-	  -Wl,-Map,$(TGT)/vpms-fw.map $(FW_OBJS) $(XBUILD)/libvpms.a -lm -o $@
+	$(FW_LINK) -Wl,-Map,$(TGT)/vpms-fw.map $(FW_OBJS) $(XBUILD)/libvpms.a -lm -o $@
+
+# Negative control: the same firmware expecting a wrong digest must fail (exit 1).
+FW_BAD_ELF := $(TGT)/vpms-fw-bad.elf
+$(TGT)/fw/stream-bad.o: $(TGT_STREAM) $(FW_HDRS)
+	@mkdir -p $(@D)
+	$(XCC) $(CORE_WARN) $(XFLAGS) $(CPPFLAGS) -I$(FW_DIR) -DFW_DIGEST_XOR=1u -c $< -o $@
+$(FW_BAD_ELF): $(filter-out %/stream.o,$(FW_OBJS)) $(TGT)/fw/stream-bad.o $(XBUILD)/libvpms.a $(FW_LD)
+	$(FW_LINK) $(filter %.o,$^) $(XBUILD)/libvpms.a -lm -o $@
 
 # QEMU TCG plugin (host shared object; API v1 declared in the source).
 $(TGT_PLUGIN): tools/target/insn_plugin.c
 	@mkdir -p $(@D)
 	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -fPIC -shared $< -o $@
 
-target-build: $(FW_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)
+target-build: $(FW_ELF) $(FW_BAD_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)
 
 target-test: target-build
 	@sh tools/target/target-test.sh $(BUILD)
@@ -63,9 +71,12 @@ XSU_OBJS := $(CORE_SRCS:src/%.c=$(XBUILD)/su/%.o)
 $(XBUILD)/su/%.o: src/%.c $(HDRS)
 	@mkdir -p $(@D)
 	$(XCC) $(CORE_WARN) $(XFLAGS) $(CPPFLAGS) -fstack-usage -fcallgraph-info=su -c $< -o $@
+# STACK_MAX=BYTES makes it a check (fails above); unset it only reports.
+STACK_MAX ?=
 target-stack: $(XSU_OBJS)
-	@$(PYTHON) tools/target/stack-chain.py vpms_step,vpms_run_tick,vpms_init $(XSU_OBJS:%.o=%.ci) \
-	  | tee $(XBUILD)/stack-chain.txt
+	@$(PYTHON) tools/target/stack-chain.py $(if $(STACK_MAX),--max $(STACK_MAX)) \
+	  vpms_step,vpms_run_tick,vpms_init $(XSU_OBJS:%.o=%.ci) > $(XBUILD)/stack-chain.txt; \
+	  rc=$$?; cat $(XBUILD)/stack-chain.txt; exit $$rc
 cross: target-stack
 
 # Bench: bench.sh protocol wrapper (--list prints nothing, --report the m7_* keys).

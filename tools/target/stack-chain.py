@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Worst-case stack of a call chain from GCC's -fcallgraph-info=su files.
 
-  stack-chain.py ROOT[,ROOT...] file.ci...
+  stack-chain.py [--max BYTES] ROOT[,ROOT...] file.ci...
 
 For each root prints the deepest chain (sum of the static frame sizes of
 -fstack-usage along the call graph; the core has no recursion, so the graph
-is a DAG) and its total. A call to a function without a frame size (newlib's
+is a DAG) and its total; with --max, fails (exit 1) when a root's chain is
+larger. A call to a function without a frame size (newlib's
 sin, memcpy, ...) counts 0 and is listed; an indirect call is listed too (its
 targets are not known statically). A static function is resolved in its own
 file first, then among the externally visible ones.
@@ -62,11 +63,16 @@ def worst(frames, edges, by_name, key, memo, externals):
 
 
 def main():
-    if len(sys.argv) < 3:
+    args = sys.argv[1:]
+    limit = None
+    if len(args) >= 2 and args[0] == "--max":
+        limit = int(args[1])
+        args = args[2:]
+    if len(args) < 2:
         print(__doc__)
         return 2
-    roots = sys.argv[1].split(",")
-    frames, edges, by_name = load(sys.argv[2:])
+    roots = args[0].split(",")
+    frames, edges, by_name = load(args[1:])
     status = 0
     for root in roots:
         key = resolve(frames, by_name, "", root)
@@ -78,12 +84,16 @@ def main():
         total, chain = worst(frames, edges, by_name, key, {}, externals)
         print(f"stack-chain: {root}: worst case {total} B static")
         for name, size, kind in chain:
-            print(f"    {size:6d} B  {name}{'' if kind == 'static' else '  (' + kind + ')'}")
+            short = name.rsplit(":", 1)[-1]   # static functions: "file:name"
+            print(f"    {size:6d} B  {short}{'' if kind == 'static' else '  (' + kind + ')'}")
         ext = sorted(e for e in externals if e != "__indirect_call")
         if ext:
             print("    not counted (no frame size: libm/libc): " + " ".join(ext))
         if "__indirect_call" in externals:
             print("    has indirect calls (targets not known statically)")
+        if limit is not None and total > limit:
+            print(f"stack-chain: {root}: {total} B is above the limit of {limit} B")
+            status = 1
     return status
 
 

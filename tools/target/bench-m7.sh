@@ -1,0 +1,51 @@
+#!/bin/sh
+# Bench-protocol wrapper (tools/bench/bench.h) for the emulated Cortex-M7:
+#   bench-m7.sh BUILD --list     nothing (no callgrind cases)
+#   bench-m7.sh BUILD --report   KEY VALUE lines:
+#     m7_tick_instr_mean      mean guest instructions per 1 kHz tick (vpms_run_tick:
+#                             intake + mechanisation + the filter epoch when due)
+#     m7_tick_instr_max       the worst tick (1 kHz context)
+#     m7_plain_tick_instr_mean  mean of the ticks without a filter epoch
+#     m7_filter_epoch_instr   mean epoch tick minus mean plain tick: one epoch
+#     m7_vdiv_f64_per_tick / m7_vsqrt_f64_per_tick   plain ticks (mechanisation)
+#     m7_vdiv_f64_per_epoch / m7_vsqrt_f64_per_epoch  extra in an epoch tick
+#     m7_stack_bytes_max      painted-stack high-water of the whole firmware run
+#     m7_stack_static_bytes   static worst chain from vpms_run_tick (-fcallgraph-info=su)
+#     m7_vpms_t_bytes         sizeof(vpms_t) on the target
+#     m7_text_bytes           the library's code + constants linked into the firmware
+#     m7_cpu_load_480mhz      percent of a 480 MHz M7 at the mean tick, cycle model
+#                             1 instruction = 1 cycle (dual-issue M7, code and data in
+#                             TCM, no wait states: an estimate, not a measurement)
+#     m7_tick_max_us_480mhz   the worst tick in microseconds under the same model
+# Instruction counts: tools/target/insn_plugin.c on QEMU's TCG, the recorded
+# paper-preset stream (2 s, seed 1). Prints nothing and fails if QEMU is missing.
+set -eu
+B=$1; shift
+[ "${1:-}" = "--report" ] || exit 0
+T=$B/target; D=$(dirname "$0")
+sh "$D/run-fw.sh" "$T/vpms-fw.elf" "$T/bench-qemu.log" "$T/insn_plugin.so" "$T/bench-plugin.txt" || {
+    echo "bench-m7: qemu run failed, see $T/bench-qemu.log" >&2; exit 1; }
+grep -q '^vpms-fw: PASS' "$T/bench-qemu.log" || { echo "bench-m7: firmware did not pass" >&2; exit 1; }
+p() { awk -v k="$1" '$1 == k { print $2 }' "$T/bench-plugin.txt"; }
+fw() { sed -n "s/.* $1 \([0-9]*\).*/\1/p" "$T/bench-qemu.log" | head -n 1; }
+mean=$(p tick_mean); max=$(p tick_max); ep=$(p epoch_tick_mean); pl=$(p plain_tick_mean)
+awk -v m="$mean" -v x="$max" -v e="$ep" -v q="$pl" 'BEGIN {
+    printf "m7_tick_instr_mean %.0f\nm7_tick_instr_max %d\nm7_plain_tick_instr_mean %.0f\n", m, x, q
+    printf "m7_filter_epoch_instr %.0f\n", e - q
+    printf "m7_cpu_load_480mhz %.2f\nm7_tick_max_us_480mhz %.1f\n", m / 480000 * 100, x / 480 }'
+awk -v a="$(p vdiv_plain_mean)" -v b="$(p vdiv_epoch_mean)" -v c="$(p vsqrt_plain_mean)" \
+    -v d="$(p vsqrt_epoch_mean)" 'BEGIN {
+    printf "m7_vdiv_f64_per_tick %.1f\nm7_vdiv_f64_per_epoch %.1f\n", a, b - a
+    printf "m7_vsqrt_f64_per_tick %.1f\nm7_vsqrt_f64_per_epoch %.1f\n", c, d - c }'
+echo "m7_stack_bytes_max $(fw stack_high_water)"
+chain=$(sed -n 's/^stack-chain: vpms_run_tick: worst case \([0-9]*\) B.*/\1/p' "$B/cortex-m7/stack-chain.txt" 2>/dev/null || true)
+[ -n "$chain" ] && echo "m7_stack_static_bytes $chain"
+echo "m7_vpms_t_bytes $(fw vpms_t)"
+# Sections the linker kept from libvpms.a (--gc-sections), code and constants.
+awk 'function hex(s,  i, c, v) { v = 0; s = tolower(substr(s, 3));
+         for (i = 1; i <= length(s); i++) { c = index("0123456789abcdef", substr(s, i, 1)) - 1; v = v * 16 + c }
+         return v }
+     /^Linker script and memory map/ { on = 1 }
+     on && /^ \./ { sec = $1 }
+     on && /libvpms\.a\(/ && $(NF-1) ~ /^0x/ && sec ~ /^\.(text|rodata)/ { s += hex($(NF-1)) }
+     END { printf "m7_text_bytes %d\n", s }' "$T/vpms-fw.map"

@@ -1,0 +1,254 @@
+/*
+ * QEMU TCG plugin: guest instructions per 1 kHz tick of the example firmware.
+ *
+ *   qemu-system-arm ... -plugin insn_plugin.so,begin=0xADDR,end=0xADDR,epoch=0xADDR,out=FILE
+ *
+ * begin/end/epoch are the addresses of fw_mark_tick_begin, fw_mark_tick_end
+ * and fw_mark_epoch (nm of the ELF). Every translated block adds its
+ * instruction count to a counter when it starts executing (an inline add, so
+ * the run stays fast); the begin and end markers snapshot it, and each
+ * interval is one tick (vpms_run_tick: sample intake, mechanisation and, every
+ * filter_divisor ticks, the filter epoch). The epoch marker flags the tick
+ * just measured as one that ran a Kalman update. VDIV.F64 and VSQRT.F64
+ * (T32 encodings, fpv5-d16) are counted per executed instruction.
+ * Precision: a tick includes the end marker's one-instruction block (bx lr).
+ *
+ * At exit, FILE gets "KEY VALUE" lines: ticks, epochs, instr_total,
+ * tick_mean, tick_max, tick_max_index, epoch_tick_mean, epoch_tick_max,
+ * plain_tick_mean, plain_tick_max, vdiv_epoch_mean, vdiv_plain_mean,
+ * vsqrt_epoch_mean, vsqrt_plain_mean.
+ *
+ * Debian's QEMU 7.2 ships no qemu-plugin.h, so the subset of the plugin API
+ * (version 1) used here is declared below, as QEMU 7.2 defines it.
+ */
+#include <inttypes.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- QEMU plugin API v1 subset (include/qemu/qemu-plugin.h of QEMU 7.2) ---- */
+#define QEMU_PLUGIN_EXPORT __attribute__((visibility("default")))
+typedef uint64_t qemu_plugin_id_t;
+typedef struct qemu_info_t {
+    const char *target_name;
+    struct {
+        int min;
+        int cur;
+    } version;
+    bool system_emulation;
+    union {
+        struct {
+            int smp_vcpus;
+            int max_vcpus;
+        } system;
+    };
+} qemu_info_t;
+struct qemu_plugin_tb;
+struct qemu_plugin_insn;
+enum qemu_plugin_cb_flags { QEMU_PLUGIN_CB_NO_REGS, QEMU_PLUGIN_CB_R_REGS, QEMU_PLUGIN_CB_RW_REGS };
+enum qemu_plugin_op { QEMU_PLUGIN_INLINE_ADD_U64 };
+typedef void (*qemu_plugin_udata_cb_t)(qemu_plugin_id_t id, void *userdata);
+typedef void (*qemu_plugin_vcpu_udata_cb_t)(unsigned int vcpu_index, void *userdata);
+typedef void (*qemu_plugin_vcpu_tb_trans_cb_t)(qemu_plugin_id_t id, struct qemu_plugin_tb *tb);
+void qemu_plugin_register_vcpu_tb_trans_cb(qemu_plugin_id_t id, qemu_plugin_vcpu_tb_trans_cb_t cb);
+void qemu_plugin_register_vcpu_tb_exec_inline(struct qemu_plugin_tb *tb, enum qemu_plugin_op op,
+                                              void *ptr, uint64_t imm);
+void qemu_plugin_register_vcpu_insn_exec_cb(struct qemu_plugin_insn *insn,
+                                            qemu_plugin_vcpu_udata_cb_t cb,
+                                            enum qemu_plugin_cb_flags flags, void *userdata);
+void qemu_plugin_register_vcpu_insn_exec_inline(struct qemu_plugin_insn *insn,
+                                                enum qemu_plugin_op op, void *ptr, uint64_t imm);
+size_t qemu_plugin_tb_n_insns(const struct qemu_plugin_tb *tb);
+struct qemu_plugin_insn *qemu_plugin_tb_get_insn(const struct qemu_plugin_tb *tb, size_t idx);
+const void *qemu_plugin_insn_data(const struct qemu_plugin_insn *insn);
+size_t qemu_plugin_insn_size(const struct qemu_plugin_insn *insn);
+uint64_t qemu_plugin_insn_vaddr(const struct qemu_plugin_insn *insn);
+void qemu_plugin_register_atexit_cb(qemu_plugin_id_t id, qemu_plugin_udata_cb_t cb, void *userdata);
+void qemu_plugin_outs(const char *string);
+QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *info, int argc,
+                                           char **argv);
+/* ---- end of the API subset ---- */
+
+QEMU_PLUGIN_EXPORT int qemu_plugin_version = 1;
+
+static uint64_t g_insns, g_vdiv, g_vsqrt;       /* running counters (inline adds) */
+static uint64_t g_begin_insns, g_begin_vdiv, g_begin_vsqrt;
+static uint64_t g_addr_begin = UINT64_MAX, g_addr_end = UINT64_MAX, g_addr_epoch = UINT64_MAX;
+static char g_out[4096] = "";
+static int g_in_tick;
+
+typedef struct {
+    uint64_t insns;
+    uint32_t vdiv, vsqrt;
+    int epoch;
+} tick_t;
+static tick_t *g_ticks;
+static size_t g_n, g_cap;
+
+static void on_begin(unsigned int vcpu, void *ud)
+{
+    (void)vcpu;
+    (void)ud;
+    g_begin_insns = g_insns;
+    g_begin_vdiv = g_vdiv;
+    g_begin_vsqrt = g_vsqrt;
+    g_in_tick = 1;
+}
+
+static void on_end(unsigned int vcpu, void *ud)
+{
+    (void)vcpu;
+    (void)ud;
+    if (!g_in_tick) {
+        return;
+    }
+    g_in_tick = 0;
+    if (g_n == g_cap) {
+        size_t cap = g_cap ? 2 * g_cap : 4096;
+        tick_t *t = realloc(g_ticks, cap * sizeof *t);
+        if (t == NULL) {
+            return;
+        }
+        g_ticks = t;
+        g_cap = cap;
+    }
+    tick_t *t = &g_ticks[g_n++];
+    t->insns = g_insns - g_begin_insns;
+    t->vdiv = (uint32_t)(g_vdiv - g_begin_vdiv);
+    t->vsqrt = (uint32_t)(g_vsqrt - g_begin_vsqrt);
+    t->epoch = 0;
+}
+
+static void on_epoch(unsigned int vcpu, void *ud)
+{
+    (void)vcpu;
+    (void)ud;
+    if (g_n > 0) {
+        g_ticks[g_n - 1].epoch = 1;
+    }
+}
+
+/* T32 VDIV.F64 / VSQRT.F64: first halfword, then second, little-endian. */
+static int is_vdiv_f64(uint32_t hw1, uint32_t hw2)
+{
+    return (hw1 & 0xFFB0u) == 0xEE80u && (hw2 & 0x0F50u) == 0x0B00u;
+}
+
+static int is_vsqrt_f64(uint32_t hw1, uint32_t hw2)
+{
+    return (hw1 & 0xFFBFu) == 0xEEB1u && (hw2 & 0x0FD0u) == 0x0BC0u;
+}
+
+static void on_trans(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
+{
+    (void)id;
+    const size_t n = qemu_plugin_tb_n_insns(tb);
+    qemu_plugin_register_vcpu_tb_exec_inline(tb, QEMU_PLUGIN_INLINE_ADD_U64, &g_insns, n);
+    for (size_t i = 0; i < n; ++i) {
+        struct qemu_plugin_insn *insn = qemu_plugin_tb_get_insn(tb, i);
+        const uint64_t va = qemu_plugin_insn_vaddr(insn);
+        if (va == g_addr_begin) {
+            qemu_plugin_register_vcpu_insn_exec_cb(insn, on_begin, QEMU_PLUGIN_CB_NO_REGS, NULL);
+        } else if (va == g_addr_end) {
+            qemu_plugin_register_vcpu_insn_exec_cb(insn, on_end, QEMU_PLUGIN_CB_NO_REGS, NULL);
+        } else if (va == g_addr_epoch) {
+            qemu_plugin_register_vcpu_insn_exec_cb(insn, on_epoch, QEMU_PLUGIN_CB_NO_REGS, NULL);
+        }
+        if (qemu_plugin_insn_size(insn) == 4) {
+            const unsigned char *b = qemu_plugin_insn_data(insn);
+            const uint32_t hw1 = (uint32_t)b[0] | ((uint32_t)b[1] << 8);
+            const uint32_t hw2 = (uint32_t)b[2] | ((uint32_t)b[3] << 8);
+            if (is_vdiv_f64(hw1, hw2)) {
+                qemu_plugin_register_vcpu_insn_exec_inline(insn, QEMU_PLUGIN_INLINE_ADD_U64, &g_vdiv, 1);
+            } else if (is_vsqrt_f64(hw1, hw2)) {
+                qemu_plugin_register_vcpu_insn_exec_inline(insn, QEMU_PLUGIN_INLINE_ADD_U64, &g_vsqrt, 1);
+            }
+        }
+    }
+}
+
+static void on_exit(qemu_plugin_id_t id, void *ud)
+{
+    (void)id;
+    (void)ud;
+    uint64_t sum = 0, max = 0, e_sum = 0, e_max = 0, p_sum = 0, p_max = 0;
+    uint64_t vd_e = 0, vd_p = 0, vs_e = 0, vs_p = 0;
+    size_t max_i = 0, n_e = 0, n_p = 0;
+    for (size_t i = 0; i < g_n; ++i) {
+        const tick_t *t = &g_ticks[i];
+        sum += t->insns;
+        if (t->insns > max) {
+            max = t->insns;
+            max_i = i;
+        }
+        if (t->epoch) {
+            ++n_e;
+            e_sum += t->insns;
+            e_max = t->insns > e_max ? t->insns : e_max;
+            vd_e += t->vdiv;
+            vs_e += t->vsqrt;
+        } else {
+            ++n_p;
+            p_sum += t->insns;
+            p_max = t->insns > p_max ? t->insns : p_max;
+            vd_p += t->vdiv;
+            vs_p += t->vsqrt;
+        }
+    }
+#define MEAN(s, n) ((n) ? (double)(s) / (double)(n) : 0.0)
+    char buf[2048];
+    snprintf(buf, sizeof buf,
+             "ticks %zu\nepochs %zu\ninstr_total %" PRIu64 "\ntick_mean %.1f\ntick_max %" PRIu64
+             "\ntick_max_index %zu\nepoch_tick_mean %.1f\nepoch_tick_max %" PRIu64
+             "\nplain_tick_mean %.1f\nplain_tick_max %" PRIu64 "\nvdiv_epoch_mean %.1f\n"
+             "vdiv_plain_mean %.1f\nvsqrt_epoch_mean %.1f\nvsqrt_plain_mean %.1f\n",
+             g_n, n_e, g_insns, MEAN(sum, g_n), max, max_i, MEAN(e_sum, n_e), e_max,
+             MEAN(p_sum, n_p), p_max, MEAN(vd_e, n_e), MEAN(vd_p, n_p), MEAN(vs_e, n_e),
+             MEAN(vs_p, n_p));
+    FILE *f = g_out[0] ? fopen(g_out, "w") : NULL;
+    if (f != NULL) {
+        fputs(buf, f);
+        fclose(f);
+    } else {
+        qemu_plugin_outs(buf);
+    }
+    free(g_ticks);
+}
+
+static int parse_addr(const char *arg, const char *key, uint64_t *v)
+{
+    const size_t k = strlen(key);
+    if (strncmp(arg, key, k) != 0 || arg[k] != '=') {
+        return 0;
+    }
+    *v = strtoull(arg + k + 1, NULL, 0) & ~(uint64_t)1; /* Thumb bit off */
+    return 1;
+}
+
+QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *info, int argc,
+                                           char **argv)
+{
+    (void)info;
+    for (int i = 0; i < argc; ++i) {
+        if (parse_addr(argv[i], "begin", &g_addr_begin) || parse_addr(argv[i], "end", &g_addr_end) ||
+            parse_addr(argv[i], "epoch", &g_addr_epoch)) {
+            continue;
+        }
+        if (strncmp(argv[i], "out=", 4) == 0) {
+            snprintf(g_out, sizeof g_out, "%s", argv[i] + 4);
+            continue;
+        }
+        fprintf(stderr, "insn_plugin: unknown argument %s\n", argv[i]);
+        return 1;
+    }
+    if (g_addr_begin == UINT64_MAX || g_addr_end == UINT64_MAX) {
+        fprintf(stderr, "insn_plugin: begin= and end= addresses needed\n");
+        return 1;
+    }
+    qemu_plugin_register_vcpu_tb_trans_cb(id, on_trans);
+    qemu_plugin_register_atexit_cb(id, on_exit, NULL);
+    return 0;
+}

@@ -1,0 +1,44 @@
+#!/bin/sh
+# target-test: the example firmware on the emulated Cortex-M7 (make target-test).
+#   1. host replay: the generated stream through the firmware's application on
+#      the host reproduces the recorded run (digest of every output byte);
+#   2. the firmware under qemu-system-arm -M mps2-an500: same digest, bit for
+#      bit, exit code 0 through semihosting, a painted-stack high-water mark
+#      inside the stack;
+#   3. negative control: the firmware expecting a wrong digest exits 1.
+# Skips (loudly, not a failure) only when qemu-system-arm cannot be had.
+set -u
+B=${1:-build}; T=$B/target; D=$(dirname "$0")
+pass=0; fail=0; skip=0
+ok() { echo "target-test: ok   $1"; pass=$((pass + 1)); }
+ko() { echo "target-test: FAIL $1"; fail=$((fail + 1)); }
+
+if "$T/host-replay" > "$T/host-replay.log" 2>&1; then ok "$(cat "$T/host-replay.log")"
+else cat "$T/host-replay.log"; ko "host replay"; fi
+
+if ! command -v qemu-system-arm >/dev/null 2>&1; then
+    echo "target-test: SKIP: qemu-system-arm not found (Debian package qemu-system-arm; make deps)"
+    skip=2
+else
+    sh "$D/run-fw.sh" "$T/vpms-fw.elf" "$T/qemu.log"; rc=$?
+    sed 's/^/    /' "$T/qemu.log"
+    hw=$(sed -n 's/.*stack_high_water \([0-9]*\) of \([0-9]*\).*/\1 \2/p' "$T/qemu.log")
+    if [ "$rc" -eq 0 ] && grep -q '^vpms-fw: PASS' "$T/qemu.log" && [ -n "$hw" ] &&
+       awk -v a="${hw% *}" -v b="${hw#* }" 'BEGIN { exit !(a > 0 && a < b) }'; then
+        ok "mps2-an500: outputs bit-identical to the host, exit 0, stack ${hw% *} B of ${hw#* }"
+    else
+        ko "mps2-an500 (exit $rc)"
+    fi
+    sh "$D/run-fw.sh" "$T/vpms-fw-bad.elf" "$T/qemu-bad.log"; rc=$?
+    if [ "$rc" -eq 1 ] && grep -q '^vpms-fw: FAIL' "$T/qemu-bad.log"; then
+        ok "negative control: a wrong expected digest fails with exit 1"
+    else
+        sed 's/^/    /' "$T/qemu-bad.log"; ko "negative control (exit $rc, expected 1)"
+    fi
+fi
+if [ "$skip" -gt 0 ]; then
+    echo "target-test: $pass passed, $fail failed, $skip skipped"
+else
+    echo "target-test: $pass passed, $fail failed"
+fi
+[ "$fail" -eq 0 ]
