@@ -5,7 +5,8 @@
 #   2. the firmware under qemu-system-arm -M mps2-an500: same digest, bit for
 #      bit, exit code 0 through semihosting, a painted-stack high-water mark
 #      inside the stack;
-#   3. negative control: the firmware expecting a wrong digest exits 1.
+#   3. negative control: the firmware expecting a wrong digest exits 1;
+#   4. the cross-built core has no fused multiply-add (VFMA/VFMS/VFNMA/VFNMS).
 # Skips (loudly, not a failure) only when qemu-system-arm cannot be had.
 set -u
 B=${1:-build}; T=$B/target; D=$(dirname "$0")
@@ -15,6 +16,13 @@ ko() { echo "target-test: FAIL $1"; fail=$((fail + 1)); }
 
 if "$T/host-replay" > "$T/host-replay.log" 2>&1; then ok "$(cat "$T/host-replay.log")"
 else cat "$T/host-replay.log"; ko "host replay"; fi
+
+# Bit identity needs no fused multiply-add in the core: -std=c99 implies
+# -ffp-contract=off (GCC contracts a*b+c into VFMA.F64 only in GNU modes).
+X=${CROSS_COMPILE:-arm-none-eabi-}
+nfma=$(${X}objdump -d "$B/cortex-m7/libvpms.a" | grep -c -E 'vfn?m[as]\.f64' || true)
+if [ "$nfma" -eq 0 ]; then ok "no VFMA/VFMS in the cross-built core (fp contraction off)"
+else ko "$nfma fused multiply-add instructions in the cross-built core"; fi
 
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
     echo "target-test: SKIP: qemu-system-arm not found (Debian package qemu-system-arm; make deps)"
