@@ -1,10 +1,13 @@
 /*
  * QEMU TCG plugin: guest instructions per 1 kHz tick of the example firmware.
  *
- *   qemu-system-arm ... -plugin insn_plugin.so,begin=0xADDR,end=0xADDR,epoch=0xADDR,out=FILE
+ *   qemu-system-arm ... -plugin insn_plugin.so,begin=0xADDR,end=0xADDR,epoch=0xADDR,
+ *                               calib_begin=0xADDR,calib_end=0xADDR,out=FILE
  *
  * begin/end/epoch are the addresses of fw_mark_tick_begin, fw_mark_tick_end
- * and fw_mark_epoch (nm of the ELF). Every translated block adds its
+ * and fw_mark_epoch (nm of the ELF); calib_begin/calib_end (optional) those of
+ * fw_mark_calib_begin/end, around a block of exactly 1000 NOPs: the count
+ * seen there ("calib") checks the counter itself. Every translated block adds its
  * instruction count to a counter when it starts executing (an inline add, so
  * the run stays fast); the begin and end markers snapshot it, and each
  * interval is one tick (vpms_run_tick: sample intake, mechanisation and, every
@@ -16,7 +19,7 @@
  * At exit, FILE gets "KEY VALUE" lines: ticks, epochs, instr_total,
  * tick_mean, tick_max, tick_max_index, epoch_tick_mean, epoch_tick_max,
  * plain_tick_mean, plain_tick_max, vdiv_epoch_mean, vdiv_plain_mean,
- * vsqrt_epoch_mean, vsqrt_plain_mean.
+ * vsqrt_epoch_mean, vsqrt_plain_mean, calib (-1 without calibration markers).
  *
  * Debian's QEMU 7.2 ships no qemu-plugin.h, so the subset of the plugin API
  * (version 1) used here is declared below, as QEMU 7.2 defines it.
@@ -79,6 +82,8 @@ static uint64_t g_begin_insns, g_begin_vdiv, g_begin_vsqrt;
 static uint64_t g_addr_begin = UINT64_MAX, g_addr_end = UINT64_MAX, g_addr_epoch = UINT64_MAX;
 static char g_out[4096] = "";
 static int g_in_tick;
+static uint64_t g_addr_cbegin = UINT64_MAX, g_addr_cend = UINT64_MAX, g_calib_start;
+static int64_t g_calib = -1;
 
 typedef struct {
     uint64_t insns;
@@ -122,6 +127,20 @@ static void on_end(unsigned int vcpu, void *ud)
     t->epoch = 0;
 }
 
+static void on_calib_begin(unsigned int vcpu, void *ud)
+{
+    (void)vcpu;
+    (void)ud;
+    g_calib_start = g_insns;
+}
+
+static void on_calib_end(unsigned int vcpu, void *ud)
+{
+    (void)vcpu;
+    (void)ud;
+    g_calib = (int64_t)(g_insns - g_calib_start);
+}
+
 static void on_epoch(unsigned int vcpu, void *ud)
 {
     (void)vcpu;
@@ -156,6 +175,10 @@ static void on_trans(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
             qemu_plugin_register_vcpu_insn_exec_cb(insn, on_end, QEMU_PLUGIN_CB_NO_REGS, NULL);
         } else if (va == g_addr_epoch) {
             qemu_plugin_register_vcpu_insn_exec_cb(insn, on_epoch, QEMU_PLUGIN_CB_NO_REGS, NULL);
+        } else if (va == g_addr_cbegin) {
+            qemu_plugin_register_vcpu_insn_exec_cb(insn, on_calib_begin, QEMU_PLUGIN_CB_NO_REGS, NULL);
+        } else if (va == g_addr_cend) {
+            qemu_plugin_register_vcpu_insn_exec_cb(insn, on_calib_end, QEMU_PLUGIN_CB_NO_REGS, NULL);
         }
         if (qemu_plugin_insn_size(insn) == 4) {
             const unsigned char *b = qemu_plugin_insn_data(insn);
@@ -204,10 +227,11 @@ static void on_exit(qemu_plugin_id_t id, void *ud)
              "ticks %zu\nepochs %zu\ninstr_total %" PRIu64 "\ntick_mean %.1f\ntick_max %" PRIu64
              "\ntick_max_index %zu\nepoch_tick_mean %.1f\nepoch_tick_max %" PRIu64
              "\nplain_tick_mean %.1f\nplain_tick_max %" PRIu64 "\nvdiv_epoch_mean %.1f\n"
-             "vdiv_plain_mean %.1f\nvsqrt_epoch_mean %.1f\nvsqrt_plain_mean %.1f\n",
+             "vdiv_plain_mean %.1f\nvsqrt_epoch_mean %.1f\nvsqrt_plain_mean %.1f\n"
+             "calib %" PRId64 "\n",
              g_n, n_e, g_insns, MEAN(sum, g_n), max, max_i, MEAN(e_sum, n_e), e_max,
              MEAN(p_sum, n_p), p_max, MEAN(vd_e, n_e), MEAN(vd_p, n_p), MEAN(vs_e, n_e),
-             MEAN(vs_p, n_p));
+             MEAN(vs_p, n_p), g_calib);
     FILE *f = g_out[0] ? fopen(g_out, "w") : NULL;
     if (f != NULL) {
         fputs(buf, f);
@@ -234,7 +258,9 @@ QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_
     (void)info;
     for (int i = 0; i < argc; ++i) {
         if (parse_addr(argv[i], "begin", &g_addr_begin) || parse_addr(argv[i], "end", &g_addr_end) ||
-            parse_addr(argv[i], "epoch", &g_addr_epoch)) {
+            parse_addr(argv[i], "epoch", &g_addr_epoch) ||
+            parse_addr(argv[i], "calib_begin", &g_addr_cbegin) ||
+            parse_addr(argv[i], "calib_end", &g_addr_cend)) {
             continue;
         }
         if (strncmp(argv[i], "out=", 4) == 0) {

@@ -10,7 +10,8 @@ command -v qemu-system-arm >/dev/null 2>&1 || exit 127
 plug=""
 if [ $# -ge 4 ]; then
     addr() { ${CROSS_COMPILE:-arm-none-eabi-}nm "$elf" | awk -v s="$1" '$3 == s { print "0x" $1 }'; }
-    plug="-plugin $3,begin=$(addr fw_mark_tick_begin),end=$(addr fw_mark_tick_end),epoch=$(addr fw_mark_epoch),out=$4"
+    plug="-plugin $3,begin=$(addr fw_mark_tick_begin),end=$(addr fw_mark_tick_end),epoch=$(addr fw_mark_epoch)"
+    plug="$plug,calib_begin=$(addr fw_mark_calib_begin),calib_end=$(addr fw_mark_calib_end),out=$4"
 fi
 # shellcheck disable=SC2086
 timeout 60 qemu-system-arm -M mps2-an500 -nographic -monitor none -serial none \

@@ -6,7 +6,8 @@
 #      bit, exit code 0 through semihosting, a painted-stack high-water mark
 #      inside the stack;
 #   3. negative control: the firmware expecting a wrong digest exits 1;
-#   4. the cross-built core has no fused multiply-add (VFMA/VFMS/VFNMA/VFNMS).
+#   4. the cross-built core has no fused multiply-add (VFMA/VFMS/VFNMA/VFNMS);
+#   5. the instruction-counting plugin: its calibration block and tick count.
 # Skips (loudly, not a failure) only when qemu-system-arm cannot be had.
 set -u
 B=${1:-build}; T=$B/target; D=$(dirname "$0")
@@ -26,7 +27,7 @@ else ko "$nfma fused multiply-add instructions in the cross-built core"; fi
 
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
     echo "target-test: SKIP: qemu-system-arm not found (Debian package qemu-system-arm; make deps)"
-    skip=2
+    skip=3
 else
     sh "$D/run-fw.sh" "$T/vpms-fw.elf" "$T/qemu.log"; rc=$?
     sed 's/^/    /' "$T/qemu.log"
@@ -42,6 +43,18 @@ else
         ok "negative control: a wrong expected digest fails with exit 1"
     else
         sed 's/^/    /' "$T/qemu-bad.log"; ko "negative control (exit $rc, expected 1)"
+    fi
+    # The instruction counter: 1000 NOPs counted as 1000 plus the few call
+    # instructions around them, and one interval per tick and per epoch.
+    sh "$D/run-fw.sh" "$T/vpms-fw.elf" "$T/qemu-plugin.log" "$T/insn_plugin.so" "$T/plugin.txt"; rc=$?
+    pv() { awk -v k="$1" '$1 == k { print $2 }' "$T/plugin.txt" 2>/dev/null; }
+    fv() { sed -n "s/.* $1 \([0-9]*\).*/\1/p" "$T/qemu-plugin.log" | head -n 1; }
+    cal=$(pv calib); nt=$(pv ticks); ne=$(pv epochs)
+    if [ "$rc" -eq 0 ] && [ -n "$cal" ] && [ "$cal" -ge 1000 ] && [ "$cal" -le 1016 ] &&
+       [ "$nt" = "$(fv ticks)" ] && [ "$ne" = "$(fv epochs)" ]; then
+        ok "insn plugin: calibration $cal for 1000 NOPs, $nt ticks, $ne epochs, mean $(pv tick_mean) instr/tick"
+    else
+        ko "insn plugin (exit $rc, calib '${cal}', ticks '${nt}', epochs '${ne}')"
     fi
 fi
 if [ "$skip" -gt 0 ]; then

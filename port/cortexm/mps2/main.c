@@ -8,8 +8,8 @@
  *   vpms-fw: vpms_t 60928 stack_high_water 8932 of 65536
  *   vpms-fw: PASS            (exit code 0; 1 on a mismatch, 2 if vpms_init fails)
  *
- * The three fw_mark_* functions are where tools/target/insn_plugin.c counts:
- * noinline, in their own section of this file, doing nothing.
+ * The fw_mark_* functions are where tools/target/insn_plugin.c counts:
+ * noinline, each in its own section (-ffunction-sections), doing nothing.
  */
 #include <stdint.h>
 
@@ -23,6 +23,9 @@ uint32_t fw_stack_size(void);
 /* The system state and the output are static: no heap, no big stack frame. */
 static vpms_t g_sys;
 static vpms_output_t g_out;
+
+void fw_mark_calib_begin(void);
+void fw_mark_calib_end(void);
 
 __attribute__((noinline)) void fw_mark_tick_begin(void)
 {
@@ -39,9 +42,38 @@ __attribute__((noinline)) void fw_mark_epoch(void)
     __asm__ volatile("" ::: "memory");
 }
 
+/* Calibration of the instruction counter: exactly 1000 NOPs and a return,
+ * between its own two markers (the plugin reports the count it saw). */
+void fw_calib_block(void);
+__asm__(".syntax unified\n"
+        ".section .text.fw_calib_block,\"ax\",%progbits\n"
+        ".global fw_calib_block\n"
+        ".type fw_calib_block, %function\n"
+        ".thumb_func\n"
+        "fw_calib_block:\n"
+        ".rept 1000\n"
+        "nop\n"
+        ".endr\n"
+        "bx lr\n"
+        ".size fw_calib_block, . - fw_calib_block\n"
+        ".text\n");
+
+__attribute__((noinline)) void fw_mark_calib_begin(void)
+{
+    __asm__ volatile("" ::: "memory");
+}
+
+__attribute__((noinline)) void fw_mark_calib_end(void)
+{
+    __asm__ volatile("" ::: "memory");
+}
+
 int main(void)
 {
     fw_result_t res;
+    fw_mark_calib_begin();
+    fw_calib_block();
+    fw_mark_calib_end();
     const vpms_status_t st = fw_run(&fw_stream, &g_sys, &g_out, &res);
     if (st != VPMS_OK) {
         sh_puts("vpms-fw: vpms_init failed: ");
