@@ -3,6 +3,7 @@
 #   make target-test    host replay + the firmware under qemu-system-arm -M mps2-an500:
 #                       outputs bit-identical to the host run (part of make check)
 #   make target-bench   M7 instruction counts (TCG plugin), stack, sizes (keys m7_*)
+#   make target-profile M7 instructions per tick by file (stage) and function
 #   make cross          also: static worst-case stack from -fcallgraph-info=su
 # The firmware links the unmodified make-cross library $(XBUILD)/libvpms.a.
 TGT          := $(BUILD)/target
@@ -20,7 +21,7 @@ TGT_PLUGIN   := $(TGT)/insn_plugin.so
 TGT_CPPFLAGS := $(HOST_CPPFLAGS) -I$(FW_DIR)
 M7_BENCH     := $(BUILD)/bench/m7_bench
 
-.PHONY: target-build target-test target-bench target-stack
+.PHONY: target-build target-test target-bench target-stack target-profile
 
 $(TGT_RECORD): tools/target/vpms-target-record.c $(FW_DIR)/fw_app.c $(SIMLIB) $(LIB) $(FW_HDRS)
 	@mkdir -p $(@D)
@@ -88,6 +89,12 @@ bench: $(M7_BENCH)
 BENCH_EXTRA += $(M7_BENCH)
 target-bench: $(M7_BENCH)
 	@$(M7_BENCH) --report
+
+target-profile: target-build
+	@sh tools/target/run-fw.sh $(FW_ELF) $(TGT)/profile-qemu.log $(TGT_PLUGIN) \
+	  $(TGT)/profile-plugin.txt $(TGT)/profile-tb.txt
+	@$(PYTHON) tools/target/profile.py $(TGT)/vpms-fw.map $(TGT)/profile-tb.txt \
+	  $$(awk '$$1 == "ticks" { print $$2 }' $(TGT)/profile-plugin.txt) 40
 
 CHECK_BUILD += target-build
 CHECK_RUN   += tools/target/target-test.sh

@@ -7,7 +7,9 @@
  * begin/end/epoch are the addresses of fw_mark_tick_begin, fw_mark_tick_end
  * and fw_mark_epoch (nm of the ELF); calib_begin/calib_end (optional) those of
  * fw_mark_calib_begin/end, around a block of exactly 1000 NOPs: the count
- * seen there ("calib") checks the counter itself. Every translated block adds its
+ * seen there ("calib") checks the counter itself. profile=FILE (optional)
+ * also writes "VADDR N_INSNS EXECUTIONS" per translated block, for the flat
+ * per-function profile of tools/target/profile.py. Every translated block adds its
  * instruction count to a counter when it starts executing (an inline add, so
  * the run stays fast); the begin and end markers snapshot it, and each
  * interval is one tick (vpms_run_tick: sample intake, mechanisation and, every
@@ -91,6 +93,31 @@ typedef struct {
     int epoch;
 } tick_t;
 static tick_t *g_ticks;
+
+/* Optional flat profile (profile=FILE): an execution counter per translated
+ * block, in chunks that never move (the inline adds hold their addresses). */
+typedef struct {
+    uint64_t vaddr, n_insns, execs;
+} tb_rec_t;
+#define TB_CHUNK 4096
+static tb_rec_t *g_tb_chunks[4096];
+static size_t g_tb_n;
+static char g_profile[4096] = "";
+
+static tb_rec_t *tb_rec_new(void)
+{
+    const size_t c = g_tb_n / TB_CHUNK;
+    if (c >= sizeof g_tb_chunks / sizeof g_tb_chunks[0]) {
+        return NULL;
+    }
+    if (g_tb_chunks[c] == NULL) {
+        g_tb_chunks[c] = calloc(TB_CHUNK, sizeof(tb_rec_t));
+        if (g_tb_chunks[c] == NULL) {
+            return NULL;
+        }
+    }
+    return &g_tb_chunks[c][g_tb_n++ % TB_CHUNK];
+}
 static size_t g_n, g_cap;
 
 static void on_begin(unsigned int vcpu, void *ud)
@@ -166,6 +193,14 @@ static void on_trans(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
     (void)id;
     const size_t n = qemu_plugin_tb_n_insns(tb);
     qemu_plugin_register_vcpu_tb_exec_inline(tb, QEMU_PLUGIN_INLINE_ADD_U64, &g_insns, n);
+    if (g_profile[0] && n > 0) {
+        tb_rec_t *r = tb_rec_new();
+        if (r != NULL) {
+            r->vaddr = qemu_plugin_insn_vaddr(qemu_plugin_tb_get_insn(tb, 0));
+            r->n_insns = n;
+            qemu_plugin_register_vcpu_tb_exec_inline(tb, QEMU_PLUGIN_INLINE_ADD_U64, &r->execs, 1);
+        }
+    }
     for (size_t i = 0; i < n; ++i) {
         struct qemu_plugin_insn *insn = qemu_plugin_tb_get_insn(tb, i);
         const uint64_t va = qemu_plugin_insn_vaddr(insn);
@@ -240,6 +275,16 @@ static void on_exit(qemu_plugin_id_t id, void *ud)
         qemu_plugin_outs(buf);
     }
     free(g_ticks);
+    FILE *pf = g_profile[0] ? fopen(g_profile, "w") : NULL;
+    if (pf != NULL) {
+        for (size_t i = 0; i < g_tb_n; ++i) {
+            const tb_rec_t *r = &g_tb_chunks[i / TB_CHUNK][i % TB_CHUNK];
+            if (r->execs) {
+                fprintf(pf, "0x%" PRIx64 " %" PRIu64 " %" PRIu64 "\n", r->vaddr, r->n_insns, r->execs);
+            }
+        }
+        fclose(pf);
+    }
 }
 
 static int parse_addr(const char *arg, const char *key, uint64_t *v)
@@ -261,6 +306,10 @@ QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_
             parse_addr(argv[i], "epoch", &g_addr_epoch) ||
             parse_addr(argv[i], "calib_begin", &g_addr_cbegin) ||
             parse_addr(argv[i], "calib_end", &g_addr_cend)) {
+            continue;
+        }
+        if (strncmp(argv[i], "profile=", 8) == 0) {
+            snprintf(g_profile, sizeof g_profile, "%s", argv[i] + 8);
             continue;
         }
         if (strncmp(argv[i], "out=", 4) == 0) {
