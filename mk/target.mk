@@ -8,6 +8,7 @@
 # The firmware links the unmodified make-cross library $(XBUILD)/libvpms.a.
 TGT          := $(BUILD)/target
 TGT_DURATION ?= 2
+TGT_SEED     ?= 1
 FW_DIR       := port/cortexm/mps2
 FW_LD        := $(FW_DIR)/mps2-an500.ld
 FW_HDRS      := $(wildcard $(FW_DIR)/*.h) $(HDRS)
@@ -30,7 +31,7 @@ $(TGT_RECORD): tools/target/vpms-target-record.c $(FW_DIR)/fw_app.c $(SIMLIB) $(
 
 # The stream is regenerated whenever the recorder (or the library under it) changes.
 $(TGT_STREAM): $(TGT_RECORD)
-	$(TGT_RECORD) --duration $(TGT_DURATION) --seed 1 --out $@
+	$(TGT_RECORD) --duration $(TGT_DURATION) --seed $(TGT_SEED) --out $@
 
 $(TGT_REPLAY): tools/target/host_replay.c tools/target/host_marks.c $(FW_DIR)/fw_app.c $(TGT_STREAM) $(LIB) $(FW_HDRS)
 	$(CC) $(HOST_WARN) $(CFLAGS) $(TGT_CPPFLAGS) tools/target/host_replay.c \
