@@ -62,7 +62,20 @@ $(TGT_PLUGIN): tools/target/insn_plugin.c
 	@mkdir -p $(@D)
 	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -fPIC -shared $< -o $@
 
-target-build: $(FW_ELF) $(FW_BAD_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)
+# The UD filter cycle beside the conventional and dense filters on the M7
+# (tools/bench/bench_ud.c's problems; test/support cross-compiled).
+UDB_ELF  := $(TGT)/m7-ud-bench.elf
+UDB_SRCS := tools/target/m7_ud_bench.c test/support/ud_problem.c test/support/ref_filter.c tools/sim/rng.c
+UDB_OBJS := $(addprefix $(TGT)/udb/,$(notdir $(UDB_SRCS:.c=.o)))
+UDB_CPPFLAGS := $(CPPFLAGS) -Itools/sim -Itest/support -I$(FW_DIR)
+$(TGT)/udb/%.o: $(HDRS) $(wildcard test/support/*.h)
+	@mkdir -p $(@D)
+	$(XCC) $(HOST_WARN) $(XFLAGS) $(UDB_CPPFLAGS) -c $(filter %/$*.c,$(UDB_SRCS)) -o $@
+$(UDB_OBJS): $(UDB_SRCS)
+$(UDB_ELF): $(UDB_OBJS) $(TGT)/fw/startup.o $(TGT)/fw/semihost.o $(XBUILD)/libvpms.a $(FW_LD)
+	$(FW_LINK) $(filter %.o,$^) $(XBUILD)/libvpms.a -lm -o $@
+
+target-build: $(FW_ELF) $(FW_BAD_ELF) $(UDB_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)
 
 target-test: target-build
 	@sh tools/target/target-test.sh $(BUILD)
@@ -93,7 +106,7 @@ target-bench: $(M7_BENCH)
 
 target-profile: target-build
 	@sh tools/target/run-fw.sh $(FW_ELF) $(TGT)/profile-qemu.log $(TGT_PLUGIN) \
-	  $(TGT)/profile-plugin.txt $(TGT)/profile-tb.txt
+	  $(TGT)/profile-plugin.txt profile=$(TGT)/profile-tb.txt
 	@$(PYTHON) tools/target/profile.py $(TGT)/vpms-fw.map $(TGT)/profile-tb.txt \
 	  $$(awk '$$1 == "ticks" { print $$2 }' $(TGT)/profile-plugin.txt) 40
 

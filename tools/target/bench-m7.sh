@@ -17,6 +17,11 @@
 #                             1 instruction = 1 cycle (dual-issue M7, code and data in
 #                             TCM, no wait states: an estimate, not a measurement)
 #     m7_tick_max_us_480mhz   the worst tick in microseconds under the same model
+#     m7_{ud,conv,dense}_cycle_instr_n{51,39}  one filter cycle (1 time update + 3
+#                             scalar updates, tools/bench/bench_ud.c's problems) on the
+#                             M7: UD, the efficient conventional filter, the dense one
+#     m7_{ud,conv,dense}_cycle_vdiv_n{51,39}   VDIV.F64 in that cycle
+#     m7_ud_over_conv_n{51,39} / m7_ud_over_dense_n{51,39}   instruction ratios
 # Instruction counts: tools/target/insn_plugin.c on QEMU's TCG, the recorded
 # paper-preset stream (2 s, seed 1). Prints nothing and fails if QEMU is missing.
 set -eu
@@ -49,3 +54,26 @@ awk 'function hex(s,  i, c, v) { v = 0; s = tolower(substr(s, 3));
      on && /^ \./ { sec = $1 }
      on && /libvpms\.a\(/ && $(NF-1) ~ /^0x/ && sec ~ /^\.(text|rodata)/ { s += hex($(NF-1)) }
      END { printf "m7_text_bytes %d\n", s }' "$T/vpms-fw.map"
+# The filter cycle firmware: intervals in the order of its printed plan.
+sh "$D/run-fw.sh" "$T/m7-ud-bench.elf" "$T/bench-ud-qemu.log" "$T/insn_plugin.so" \
+    "$T/bench-ud-plugin.txt" "ticks=$T/bench-ud-ticks.txt" || {
+    echo "bench-m7: UD cycle run failed, see $T/bench-ud-qemu.log" >&2; exit 1; }
+grep -q '^vpms-ud-bench: PASS' "$T/bench-ud-qemu.log" || { echo "bench-m7: UD bench did not pass" >&2; exit 1; }
+sed -n 's/^vpms-ud-bench: case //p' "$T/bench-ud-qemu.log" | awk -v ticks="$T/bench-ud-ticks.txt" '
+    { kind[NR] = $1; n[NR] = $2; it[NR] = $3 }
+    END {
+        for (c = 1; c <= NR; c++) {
+            si = 0; sv = 0
+            for (i = 0; i < it[c]; i++) {
+                if ((getline line < ticks) <= 0) { print "bench-m7: short ticks file" > "/dev/stderr"; exit 1 }
+                split(line, f, " "); si += f[1]; sv += f[2]
+            }
+            m[kind[c], n[c]] = si / it[c]
+            printf "m7_%s_cycle_instr_n%d %.0f\n", kind[c], n[c], si / it[c]
+            printf "m7_%s_cycle_vdiv_n%d %.0f\n", kind[c], n[c], sv / it[c]
+        }
+        for (c = 1; c <= NR; c++) if (kind[c] == "ud") {
+            if (m["conv", n[c]] > 0) printf "m7_ud_over_conv_n%d %.4f\n", n[c], m["ud", n[c]] / m["conv", n[c]]
+            if (m["dense", n[c]] > 0) printf "m7_ud_over_dense_n%d %.4f\n", n[c], m["ud", n[c]] / m["dense", n[c]]
+        }
+    }'

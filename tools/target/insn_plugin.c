@@ -9,7 +9,8 @@
  * fw_mark_calib_begin/end, around a block of exactly 1000 NOPs: the count
  * seen there ("calib") checks the counter itself. profile=FILE (optional)
  * also writes "VADDR N_INSNS EXECUTIONS" per translated block, for the flat
- * per-function profile of tools/target/profile.py. Every translated block adds its
+ * per-function profile of tools/target/profile.py; ticks=FILE (optional)
+ * "INSNS VDIV VSQRT EPOCH" per interval, in order. Every translated block adds its
  * instruction count to a counter when it starts executing (an inline add, so
  * the run stays fast); the begin and end markers snapshot it, and each
  * interval is one tick (vpms_run_tick: sample intake, mechanisation and, every
@@ -83,6 +84,7 @@ static uint64_t g_insns, g_vdiv, g_vsqrt;       /* running counters (inline adds
 static uint64_t g_begin_insns, g_begin_vdiv, g_begin_vsqrt;
 static uint64_t g_addr_begin = UINT64_MAX, g_addr_end = UINT64_MAX, g_addr_epoch = UINT64_MAX;
 static char g_out[4096] = "";
+static char g_ticks_out[4096] = "";
 static int g_in_tick;
 static uint64_t g_addr_cbegin = UINT64_MAX, g_addr_cend = UINT64_MAX, g_calib_start;
 static int64_t g_calib = -1;
@@ -274,6 +276,14 @@ static void on_exit(qemu_plugin_id_t id, void *ud)
     } else {
         qemu_plugin_outs(buf);
     }
+    FILE *tf = g_ticks_out[0] ? fopen(g_ticks_out, "w") : NULL;
+    if (tf != NULL) {
+        for (size_t i = 0; i < g_n; ++i) {
+            fprintf(tf, "%" PRIu64 " %" PRIu32 " %" PRIu32 " %d\n", g_ticks[i].insns,
+                    g_ticks[i].vdiv, g_ticks[i].vsqrt, g_ticks[i].epoch);
+        }
+        fclose(tf);
+    }
     free(g_ticks);
     FILE *pf = g_profile[0] ? fopen(g_profile, "w") : NULL;
     if (pf != NULL) {
@@ -306,6 +316,10 @@ QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_
             parse_addr(argv[i], "epoch", &g_addr_epoch) ||
             parse_addr(argv[i], "calib_begin", &g_addr_cbegin) ||
             parse_addr(argv[i], "calib_end", &g_addr_cend)) {
+            continue;
+        }
+        if (strncmp(argv[i], "ticks=", 6) == 0) {
+            snprintf(g_ticks_out, sizeof g_ticks_out, "%s", argv[i] + 6);
             continue;
         }
         if (strncmp(argv[i], "profile=", 8) == 0) {

@@ -7,7 +7,8 @@
 #      inside the stack;
 #   3. negative control: the firmware expecting a wrong digest exits 1;
 #   4. the cross-built core has no fused multiply-add (VFMA/VFMS/VFNMA/VFNMS);
-#   5. the instruction-counting plugin: its calibration block and tick count.
+#   5. the instruction-counting plugin: its calibration block and tick count;
+#   6. the filter-cycle firmware of the bench runs.
 # Skips (loudly, not a failure) only when qemu-system-arm cannot be had.
 set -u
 B=${1:-build}; T=$B/target; D=$(dirname "$0")
@@ -27,7 +28,7 @@ else ko "$nfma fused multiply-add instructions in the cross-built core"; fi
 
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
     echo "target-test: SKIP: qemu-system-arm not found (Debian package qemu-system-arm; make deps)"
-    skip=3
+    skip=4
 else
     sh "$D/run-fw.sh" "$T/vpms-fw.elf" "$T/qemu.log"; rc=$?
     sed 's/^/    /' "$T/qemu.log"
@@ -55,6 +56,14 @@ else
         ok "insn plugin: calibration $cal for 1000 NOPs, $nt ticks, $ne epochs, mean $(pv tick_mean) instr/tick"
     else
         ko "insn plugin (exit $rc, calib '${cal}', ticks '${nt}', epochs '${ne}')"
+    fi
+    # The filter-cycle firmware (make bench's m7_*_cycle_* keys) runs and passes.
+    sh "$D/run-fw.sh" "$T/m7-ud-bench.elf" "$T/qemu-ud.log"; rc=$?
+    ncase=$(grep -c '^vpms-ud-bench: case' "$T/qemu-ud.log" || true)
+    if [ "$rc" -eq 0 ] && grep -q '^vpms-ud-bench: PASS' "$T/qemu-ud.log" && [ "$ncase" -eq 6 ]; then
+        ok "UD cycle firmware: $ncase cases (UD, conventional, dense; n = 51, 39)"
+    else
+        sed 's/^/    /' "$T/qemu-ud.log"; ko "UD cycle firmware (exit $rc)"
     fi
 fi
 if [ "$skip" -gt 0 ]; then
