@@ -108,7 +108,7 @@ target-profile: target-build
 	@sh tools/target/run-fw.sh $(FW_ELF) $(TGT)/profile-qemu.log $(TGT_PLUGIN) \
 	  $(TGT)/profile-plugin.txt profile=$(TGT)/profile-tb.txt
 	@$(PYTHON) tools/target/profile.py $(TGT)/vpms-fw.map $(TGT)/profile-tb.txt \
-	  $$(awk '$$1 == "ticks" { print $$2 }' $(TGT)/profile-plugin.txt) 40
+	  $(TGT)/profile-plugin.txt 40
 
 CHECK_BUILD += target-build
 CHECK_RUN   += tools/target/target-test.sh

@@ -8,8 +8,9 @@
  * and fw_mark_epoch (nm of the ELF); calib_begin/calib_end (optional) those of
  * fw_mark_calib_begin/end, around a block of exactly 1000 NOPs: the count
  * seen there ("calib") checks the counter itself. profile=FILE (optional)
- * also writes "VADDR N_INSNS EXECUTIONS" per translated block, for the flat
- * per-function profile of tools/target/profile.py; ticks=FILE (optional)
+ * also writes "VADDR N_INSNS EXECUTIONS IN_TICKS IN_EPOCH_TICKS" per
+ * translated block (executions in all, inside ticks, inside the ticks that
+ * ran an epoch), for the flat profile of tools/target/profile.py; ticks=FILE (optional)
  * "INSNS VDIV VSQRT EPOCH" per interval, in order. Every translated block adds its
  * instruction count to a counter when it starts executing (an inline add, so
  * the run stays fast); the begin and end markers snapshot it, and each
@@ -99,7 +100,8 @@ static tick_t *g_ticks;
 /* Optional flat profile (profile=FILE): an execution counter per translated
  * block, in chunks that never move (the inline adds hold their addresses). */
 typedef struct {
-    uint64_t vaddr, n_insns, execs;
+    uint64_t vaddr, n_insns, execs;   /* execs: every execution (inline add) */
+    uint64_t snap, last, in_ticks, in_epochs; /* executions inside ticks / epoch ticks */
 } tb_rec_t;
 #define TB_CHUNK 4096
 static tb_rec_t *g_tb_chunks[4096];
@@ -120,6 +122,31 @@ static tb_rec_t *tb_rec_new(void)
     }
     return &g_tb_chunks[c][g_tb_n++ % TB_CHUNK];
 }
+
+#define FOR_EACH_TB(r) \
+    for (size_t i_ = 0; i_ < g_tb_n; ++i_) \
+        for (tb_rec_t *r = &g_tb_chunks[i_ / TB_CHUNK][i_ % TB_CHUNK]; r != NULL; r = NULL)
+
+/* Profile bookkeeping at the markers: executions between begin and end are
+ * the tick's; the epoch marker moves the last tick's into the epoch column. */
+static void prof_begin(void)
+{
+    FOR_EACH_TB(r) { r->snap = r->execs; }
+}
+
+static void prof_end(void)
+{
+    FOR_EACH_TB(r)
+    {
+        r->last = r->execs - r->snap;
+        r->in_ticks += r->last;
+    }
+}
+
+static void prof_epoch(void)
+{
+    FOR_EACH_TB(r) { r->in_epochs += r->last; }
+}
 static size_t g_n, g_cap;
 
 static void on_begin(unsigned int vcpu, void *ud)
@@ -130,6 +157,9 @@ static void on_begin(unsigned int vcpu, void *ud)
     g_begin_vdiv = g_vdiv;
     g_begin_vsqrt = g_vsqrt;
     g_in_tick = 1;
+    if (g_profile[0]) {
+        prof_begin();
+    }
 }
 
 static void on_end(unsigned int vcpu, void *ud)
@@ -140,6 +170,9 @@ static void on_end(unsigned int vcpu, void *ud)
         return;
     }
     g_in_tick = 0;
+    if (g_profile[0]) {
+        prof_end();
+    }
     if (g_n == g_cap) {
         size_t cap = g_cap ? 2 * g_cap : 4096;
         tick_t *t = realloc(g_ticks, cap * sizeof *t);
@@ -174,8 +207,11 @@ static void on_epoch(unsigned int vcpu, void *ud)
 {
     (void)vcpu;
     (void)ud;
-    if (g_n > 0) {
+    if (g_n > 0 && !g_ticks[g_n - 1].epoch) {
         g_ticks[g_n - 1].epoch = 1;
+        if (g_profile[0]) {
+            prof_epoch();
+        }
     }
 }
 
@@ -290,7 +326,8 @@ static void on_exit(qemu_plugin_id_t id, void *ud)
         for (size_t i = 0; i < g_tb_n; ++i) {
             const tb_rec_t *r = &g_tb_chunks[i / TB_CHUNK][i % TB_CHUNK];
             if (r->execs) {
-                fprintf(pf, "0x%" PRIx64 " %" PRIu64 " %" PRIu64 "\n", r->vaddr, r->n_insns, r->execs);
+                fprintf(pf, "0x%" PRIx64 " %" PRIu64 " %" PRIu64 " %" PRIu64 " %" PRIu64 "\n",
+                        r->vaddr, r->n_insns, r->execs, r->in_ticks, r->in_epochs);
             }
         }
         fclose(pf);
