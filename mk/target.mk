@@ -49,6 +49,14 @@ FW_LINK = $(XCC) $(XFLAGS) -nostartfiles --specs=nosys.specs -T $(FW_LD) -Wl,--g
 $(FW_ELF): $(FW_OBJS) $(XBUILD)/libvpms.a $(FW_LD)
 	$(FW_LINK) -Wl,-Map,$(TGT)/vpms-fw.map $(FW_OBJS) $(XBUILD)/libvpms.a -lm -o $@
 
+# Split scheduling: the same sources, main.c with FW_SPLIT_SCHED=1.
+FW_SPLIT_ELF := $(TGT)/vpms-fw-split.elf
+$(TGT)/fw/main-split.o: $(FW_DIR)/main.c $(FW_HDRS)
+	@mkdir -p $(@D)
+	$(XCC) $(CORE_WARN) $(XFLAGS) $(CPPFLAGS) -I$(FW_DIR) -DFW_SPLIT_SCHED=1 -c $< -o $@
+$(FW_SPLIT_ELF): $(filter-out %/main.o,$(FW_OBJS)) $(TGT)/fw/main-split.o $(XBUILD)/libvpms.a $(FW_LD)
+	$(FW_LINK) -Wl,-Map,$(TGT)/vpms-fw-split.map $(filter %.o,$^) $(XBUILD)/libvpms.a -lm -o $@
+
 # Negative control: the same firmware expecting a wrong digest must fail (exit 1).
 FW_BAD_ELF := $(TGT)/vpms-fw-bad.elf
 $(TGT)/fw/stream-bad.o: $(TGT_STREAM) $(FW_HDRS)
@@ -75,7 +83,7 @@ $(UDB_OBJS): $(UDB_SRCS)
 $(UDB_ELF): $(UDB_OBJS) $(TGT)/fw/startup.o $(TGT)/fw/semihost.o $(XBUILD)/libvpms.a $(FW_LD)
 	$(FW_LINK) $(filter %.o,$^) $(XBUILD)/libvpms.a -lm -o $@
 
-target-build: $(FW_ELF) $(FW_BAD_ELF) $(UDB_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)
+target-build: $(FW_ELF) $(FW_SPLIT_ELF) $(FW_BAD_ELF) $(UDB_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)
 
 target-test: target-build
 	@sh tools/target/target-test.sh $(BUILD)
@@ -90,7 +98,7 @@ $(XBUILD)/su/%.o: src/%.c $(HDRS)
 STACK_MAX ?=
 target-stack: $(XSU_OBJS)
 	@$(PYTHON) tools/target/stack-chain.py $(if $(STACK_MAX),--max $(STACK_MAX)) \
-	  vpms_step,vpms_run_tick,vpms_init $(XSU_OBJS:%.o=%.ci) > $(XBUILD)/stack-chain.txt; \
+	  vpms_step,vpms_run_tick,vpms_run_tick_split,vpms_epoch,vpms_init $(XSU_OBJS:%.o=%.ci) > $(XBUILD)/stack-chain.txt; \
 	  rc=$$?; cat $(XBUILD)/stack-chain.txt; exit $$rc
 cross: target-stack
 

@@ -10,13 +10,22 @@
 #     m7_vdiv_f64_per_tick / m7_vsqrt_f64_per_tick   plain ticks (mechanisation)
 #     m7_vdiv_f64_per_epoch / m7_vsqrt_f64_per_epoch  extra in an epoch tick
 #     m7_stack_bytes_max      painted-stack high-water of the whole firmware run
-#     m7_stack_static_bytes   static worst chain from vpms_run_tick (-fcallgraph-info=su)
+#     m7_stack_static_bytes   static worst chain from vpms_run_tick (-fcallgraph-info=su);
+#     m7_stack_static_run_tick_split_bytes / m7_stack_static_epoch_bytes: the split
+#                             contexts (worst case split: their sum, the tick preempting)
 #     m7_vpms_t_bytes         sizeof(vpms_t) on the target
 #     m7_text_bytes           the library's code + constants linked into the firmware
 #     m7_cpu_load_480mhz      percent of a 480 MHz M7 at the mean tick, cycle model
 #                             1 instruction = 1 cycle (dual-issue M7, code and data in
 #                             TCM, no wait states: an estimate, not a measurement)
 #     m7_tick_max_us_480mhz   the worst tick in microseconds under the same model
+#     m7_split_tick_instr_mean / _max   split scheduling (vpms-fw-split.elf: SysTick
+#                             interrupt runs vpms_run_tick_split, the filter task
+#                             vpms_epoch): the 1 kHz context alone
+#     m7_split_epoch_task_instr the filter task per epoch (preempting interrupts
+#                             subtracted); m7_split_task_call_max its longest call
+#     m7_split_stack_bytes_max  painted high-water, the tick preempting the epoch
+#     m7_split_cpu_load_480mhz  tick + task, same cycle model
 #     m7_{ud,conv,dense}_cycle_instr_n{51,39}  one filter cycle (1 time update + 3
 #                             scalar updates, tools/bench/bench_ud.c's problems) on the
 #                             M7: UD, the efficient conventional filter, the dense one
@@ -45,6 +54,10 @@ awk -v a="$(p vdiv_plain_mean)" -v b="$(p vdiv_epoch_mean)" -v c="$(p vsqrt_plai
 echo "m7_stack_bytes_max $(fw stack_high_water)"
 chain=$(sed -n 's/^stack-chain: vpms_run_tick: worst case \([0-9]*\) B.*/\1/p' "$B/cortex-m7/stack-chain.txt" 2>/dev/null || true)
 [ -n "$chain" ] && echo "m7_stack_static_bytes $chain"
+for root in vpms_run_tick_split vpms_epoch; do
+    c=$(sed -n "s/^stack-chain: $root: worst case \([0-9]*\) B.*/\1/p" "$B/cortex-m7/stack-chain.txt" 2>/dev/null || true)
+    [ -n "$c" ] && echo "m7_stack_static_${root#vpms_}_bytes $c"
+done
 echo "m7_vpms_t_bytes $(fw vpms_t)"
 # Sections the linker kept from libvpms.a (--gc-sections), code and constants.
 awk 'function hex(s,  i, c, v) { v = 0; s = tolower(substr(s, 3));
@@ -54,6 +67,24 @@ awk 'function hex(s,  i, c, v) { v = 0; s = tolower(substr(s, 3));
      on && /^ \./ { sec = $1 }
      on && /libvpms\.a\(/ && $(NF-1) ~ /^0x/ && sec ~ /^\.(text|rodata)/ { s += hex($(NF-1)) }
      END { printf "m7_text_bytes %d\n", s }' "$T/vpms-fw.map"
+# Split scheduling (SysTick tick + filter task) at ~500 MIPS (-icount shift=1)
+# and ~125 MIPS (shift=3: the epoch preempted by several ticks, the deeper stack).
+for shift in 1 3; do
+    FW_ICOUNT=shift=$shift,sleep=off sh "$D/run-fw.sh" "$T/vpms-fw-split.elf" "$T/bench-split$shift-qemu.log" \
+        "$T/insn_plugin.so" "$T/bench-split$shift-plugin.txt" || {
+        echo "bench-m7: split run failed, see $T/bench-split$shift-qemu.log" >&2; exit 1; }
+    grep -q '^vpms-fw: PASS' "$T/bench-split$shift-qemu.log" || { echo "bench-m7: split firmware did not pass" >&2; exit 1; }
+done
+sp() { awk -v k="$1" '$1 == k { print $2 }' "$T/bench-split1-plugin.txt"; }
+s1=$(sed -n 's/.* stack_high_water \([0-9]*\).*/\1/p' "$T/bench-split1-qemu.log")
+s3=$(sed -n 's/.* stack_high_water \([0-9]*\).*/\1/p' "$T/bench-split3-qemu.log")
+awk -v m="$(sp tick_mean)" -v x="$(sp tick_max)" -v tt="$(sp task_instr_total)" -v tm="$(sp task_call_max)" \
+    -v n="$(sp ticks)" -v e="$(sp epochs)" -v s1="$s1" -v s3="$s3" 'BEGIN {
+    printf "m7_split_tick_instr_mean %.0f\nm7_split_tick_instr_max %d\n", m, x
+    printf "m7_split_epoch_task_instr %.0f\nm7_split_task_call_max %d\n", tt / e, tm
+    printf "m7_split_stack_bytes_max %d\n", (s1 > s3 ? s1 : s3)
+    printf "m7_split_cpu_load_480mhz %.2f\n", (m * n + tt) / n / 480000 * 100 }'
+
 # The filter cycle firmware: intervals in the order of its printed plan.
 sh "$D/run-fw.sh" "$T/m7-ud-bench.elf" "$T/bench-ud-qemu.log" "$T/insn_plugin.so" \
     "$T/bench-ud-plugin.txt" "ticks=$T/bench-ud-ticks.txt" || {

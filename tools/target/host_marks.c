@@ -4,3 +4,5 @@
 void fw_mark_tick_begin(void) {}
 void fw_mark_tick_end(void) {}
 void fw_mark_epoch(void) {}
+void fw_mark_task_begin(void) {}
+void fw_mark_task_end(void) {}

@@ -2,12 +2,19 @@
  * QEMU TCG plugin: guest instructions per 1 kHz tick of the example firmware.
  *
  *   qemu-system-arm ... -plugin insn_plugin.so,begin=0xADDR,end=0xADDR,epoch=0xADDR,
- *                               calib_begin=0xADDR,calib_end=0xADDR,out=FILE
+ *                               calib_begin=0xADDR,calib_end=0xADDR,
+ *                               task_begin=0xADDR,task_end=0xADDR,
+ *                               isr_begin=0xADDR,isr_end=0xADDR,out=FILE
  *
  * begin/end/epoch are the addresses of fw_mark_tick_begin, fw_mark_tick_end
  * and fw_mark_epoch (nm of the ELF); calib_begin/calib_end (optional) those of
  * fw_mark_calib_begin/end, around a block of exactly 1000 NOPs: the count
- * seen there ("calib") checks the counter itself. profile=FILE (optional)
+ * seen there ("calib") checks the counter itself. task_begin/task_end
+ * (optional, split scheduling): fw_mark_task_begin/end around each call of the
+ * filter task; its instructions are counted less the interrupts that preempt
+ * it: the bodies between isr_begin/isr_end (fw_mark_isr_begin/end, the whole
+ * tick interrupt with its digest), or without those markers the tick
+ * intervals alone. profile=FILE (optional)
  * also writes "VADDR N_INSNS EXECUTIONS IN_TICKS IN_EPOCH_TICKS" per
  * translated block (executions in all, inside ticks, inside the ticks that
  * ran an epoch), for the flat profile of tools/target/profile.py; ticks=FILE (optional)
@@ -23,7 +30,9 @@
  * At exit, FILE gets "KEY VALUE" lines: ticks, epochs, instr_total,
  * tick_mean, tick_max, tick_max_index, epoch_tick_mean, epoch_tick_max,
  * plain_tick_mean, plain_tick_max, vdiv_epoch_mean, vdiv_plain_mean,
- * vsqrt_epoch_mean, vsqrt_plain_mean, calib (-1 without calibration markers).
+ * vsqrt_epoch_mean, vsqrt_plain_mean, calib (-1 without calibration markers),
+ * task_calls, task_busy_calls (calls of >= 1000 instructions), task_instr_total,
+ * task_call_max.
  *
  * Debian's QEMU 7.2 ships no qemu-plugin.h, so the subset of the plugin API
  * (version 1) used here is declared below, as QEMU 7.2 defines it.
@@ -88,6 +97,11 @@ static char g_out[4096] = "";
 static char g_ticks_out[4096] = "";
 static int g_in_tick;
 static uint64_t g_addr_cbegin = UINT64_MAX, g_addr_cend = UINT64_MAX, g_calib_start;
+/* Filter task (split scheduling): its calls, less the ticks that preempt them. */
+static uint64_t g_addr_tbegin = UINT64_MAX, g_addr_tend = UINT64_MAX;
+static uint64_t g_addr_ibegin = UINT64_MAX, g_addr_iend = UINT64_MAX, g_isr_start;
+static uint64_t g_task_start, g_task_ticks, g_task_total, g_task_max, g_task_calls, g_task_busy;
+static int g_in_task;
 static int64_t g_calib = -1;
 
 typedef struct {
@@ -184,9 +198,55 @@ static void on_end(unsigned int vcpu, void *ud)
     }
     tick_t *t = &g_ticks[g_n++];
     t->insns = g_insns - g_begin_insns;
+    if (g_in_task && g_addr_ibegin == UINT64_MAX) {
+        g_task_ticks += t->insns;     /* no interrupt markers: subtract the ticks */
+    }
     t->vdiv = (uint32_t)(g_vdiv - g_begin_vdiv);
     t->vsqrt = (uint32_t)(g_vsqrt - g_begin_vsqrt);
     t->epoch = 0;
+}
+
+static void on_task_begin(unsigned int vcpu, void *ud)
+{
+    (void)vcpu;
+    (void)ud;
+    g_task_start = g_insns;
+    g_task_ticks = 0;
+    g_in_task = 1;
+}
+
+static void on_isr_begin(unsigned int vcpu, void *ud)
+{
+    (void)vcpu;
+    (void)ud;
+    g_isr_start = g_insns;
+}
+
+static void on_isr_end(unsigned int vcpu, void *ud)
+{
+    (void)vcpu;
+    (void)ud;
+    if (g_in_task) {
+        g_task_ticks += g_insns - g_isr_start;   /* the whole interrupt body */
+    }
+}
+
+/* A call doing less than this is an idle poll (vpms_epoch with nothing pending). */
+#define TASK_BUSY_INSNS 1000u
+
+static void on_task_end(unsigned int vcpu, void *ud)
+{
+    (void)vcpu;
+    (void)ud;
+    if (!g_in_task) {
+        return;
+    }
+    g_in_task = 0;
+    const uint64_t work = g_insns - g_task_start - g_task_ticks;
+    g_task_total += work;
+    g_task_max = work > g_task_max ? work : g_task_max;
+    ++g_task_calls;
+    g_task_busy += (work >= TASK_BUSY_INSNS);
 }
 
 static void on_calib_begin(unsigned int vcpu, void *ud)
@@ -248,6 +308,14 @@ static void on_trans(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
             qemu_plugin_register_vcpu_insn_exec_cb(insn, on_end, QEMU_PLUGIN_CB_NO_REGS, NULL);
         } else if (va == g_addr_epoch) {
             qemu_plugin_register_vcpu_insn_exec_cb(insn, on_epoch, QEMU_PLUGIN_CB_NO_REGS, NULL);
+        } else if (va == g_addr_tbegin) {
+            qemu_plugin_register_vcpu_insn_exec_cb(insn, on_task_begin, QEMU_PLUGIN_CB_NO_REGS, NULL);
+        } else if (va == g_addr_tend) {
+            qemu_plugin_register_vcpu_insn_exec_cb(insn, on_task_end, QEMU_PLUGIN_CB_NO_REGS, NULL);
+        } else if (va == g_addr_ibegin) {
+            qemu_plugin_register_vcpu_insn_exec_cb(insn, on_isr_begin, QEMU_PLUGIN_CB_NO_REGS, NULL);
+        } else if (va == g_addr_iend) {
+            qemu_plugin_register_vcpu_insn_exec_cb(insn, on_isr_end, QEMU_PLUGIN_CB_NO_REGS, NULL);
         } else if (va == g_addr_cbegin) {
             qemu_plugin_register_vcpu_insn_exec_cb(insn, on_calib_begin, QEMU_PLUGIN_CB_NO_REGS, NULL);
         } else if (va == g_addr_cend) {
@@ -301,10 +369,11 @@ static void on_exit(qemu_plugin_id_t id, void *ud)
              "\ntick_max_index %zu\nepoch_tick_mean %.1f\nepoch_tick_max %" PRIu64
              "\nplain_tick_mean %.1f\nplain_tick_max %" PRIu64 "\nvdiv_epoch_mean %.1f\n"
              "vdiv_plain_mean %.1f\nvsqrt_epoch_mean %.1f\nvsqrt_plain_mean %.1f\n"
-             "calib %" PRId64 "\n",
+             "calib %" PRId64 "\ntask_calls %" PRIu64 "\ntask_busy_calls %" PRIu64
+             "\ntask_instr_total %" PRIu64 "\ntask_call_max %" PRIu64 "\n",
              g_n, n_e, g_insns, MEAN(sum, g_n), max, max_i, MEAN(e_sum, n_e), e_max,
              MEAN(p_sum, n_p), p_max, MEAN(vd_e, n_e), MEAN(vd_p, n_p), MEAN(vs_e, n_e),
-             MEAN(vs_p, n_p), g_calib);
+             MEAN(vs_p, n_p), g_calib, g_task_calls, g_task_busy, g_task_total, g_task_max);
     FILE *f = g_out[0] ? fopen(g_out, "w") : NULL;
     if (f != NULL) {
         fputs(buf, f);
@@ -340,7 +409,8 @@ static int parse_addr(const char *arg, const char *key, uint64_t *v)
     if (strncmp(arg, key, k) != 0 || arg[k] != '=') {
         return 0;
     }
-    *v = strtoull(arg + k + 1, NULL, 0) & ~(uint64_t)1; /* Thumb bit off */
+    /* empty: the symbol is absent from this image, the marker unused */
+    *v = arg[k + 1] ? strtoull(arg + k + 1, NULL, 0) & ~(uint64_t)1 : UINT64_MAX; /* Thumb bit off */
     return 1;
 }
 
@@ -352,7 +422,11 @@ QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_
         if (parse_addr(argv[i], "begin", &g_addr_begin) || parse_addr(argv[i], "end", &g_addr_end) ||
             parse_addr(argv[i], "epoch", &g_addr_epoch) ||
             parse_addr(argv[i], "calib_begin", &g_addr_cbegin) ||
-            parse_addr(argv[i], "calib_end", &g_addr_cend)) {
+            parse_addr(argv[i], "calib_end", &g_addr_cend) ||
+            parse_addr(argv[i], "task_begin", &g_addr_tbegin) ||
+            parse_addr(argv[i], "task_end", &g_addr_tend) ||
+            parse_addr(argv[i], "isr_begin", &g_addr_ibegin) ||
+            parse_addr(argv[i], "isr_end", &g_addr_iend)) {
             continue;
         }
         if (strncmp(argv[i], "ticks=", 6) == 0) {

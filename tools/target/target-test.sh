@@ -5,7 +5,9 @@
 #   2. the firmware under qemu-system-arm -M mps2-an500: same digest, bit for
 #      bit, exit code 0 through semihosting, a painted-stack high-water mark
 #      inside the stack;
-#   3. negative control: the firmware expecting a wrong digest exits 1;
+#   3. the split-scheduling firmware (SysTick interrupt + filter task) at
+#      three fixed instruction rates: bit-identical at two, overload counted
+#      at the third; negative control: a wrong expected digest exits 1;
 #   4. the cross-built core has no fused multiply-add (VFMA/VFMS/VFNMA/VFNMS);
 #   5. the instruction-counting plugin: its calibration block and tick count;
 #   6. the filter-cycle firmware of the bench runs.
@@ -16,7 +18,8 @@ pass=0; fail=0; skip=0
 ok() { echo "target-test: ok   $1"; pass=$((pass + 1)); }
 ko() { echo "target-test: FAIL $1"; fail=$((fail + 1)); }
 
-if "$T/host-replay" > "$T/host-replay.log" 2>&1; then ok "$(cat "$T/host-replay.log")"
+if "$T/host-replay" > "$T/host-replay.log" 2>&1; then
+    ok "host replay of the generated stream (step and split): $(sed -n 's/.*: \(step\|split\): .*digest \([0-9a-f]*\).*OK$/\1 \2/p' "$T/host-replay.log" | tr '\n' ' ')"
 else cat "$T/host-replay.log"; ko "host replay"; fi
 
 # Bit identity needs no fused multiply-add in the core: -std=c99 implies
@@ -28,7 +31,7 @@ else ko "$nfma fused multiply-add instructions in the cross-built core"; fi
 
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
     echo "target-test: SKIP: qemu-system-arm not found (Debian package qemu-system-arm; make deps)"
-    skip=4
+    skip=7
 else
     sh "$D/run-fw.sh" "$T/vpms-fw.elf" "$T/qemu.log"; rc=$?
     sed 's/^/    /' "$T/qemu.log"
@@ -38,6 +41,27 @@ else
         ok "mps2-an500: outputs bit-identical to the host, exit 0, stack ${hw% *} B of ${hw#* }"
     else
         ko "mps2-an500 (exit $rc)"
+    fi
+    # Split scheduling as firmware runs it (SysTick tick + filter task), at a
+    # fixed instruction rate (-icount: 2^shift ns per instruction): at ~500 and
+    # ~125 MIPS the epochs meet their hand-off and the outputs equal the host's
+    # split run bit for bit, whatever the preemption; at ~62 MIPS they cannot,
+    # and the firmware must say so (late epochs counted, exit 1).
+    for shift in 1 3; do
+        FW_ICOUNT=shift=$shift,sleep=off sh "$D/run-fw.sh" "$T/vpms-fw-split.elf" "$T/qemu-split$shift.log"; rc=$?
+        if [ "$rc" -eq 0 ] && grep -q '^vpms-fw: PASS' "$T/qemu-split$shift.log" &&
+           grep -q ' late 0 skipped 0' "$T/qemu-split$shift.log"; then
+            ok "split scheduling at $((1000 >> shift)) MIPS: bit-identical to the host's split run, no late epoch"
+        else
+            sed 's/^/    /' "$T/qemu-split$shift.log"; ko "split scheduling at shift $shift (exit $rc)"
+        fi
+    done
+    FW_ICOUNT=shift=4,sleep=off sh "$D/run-fw.sh" "$T/vpms-fw-split.elf" "$T/qemu-split4.log"; rc=$?
+    late=$(sed -n 's/.* late \([0-9]*\) .*/\1/p' "$T/qemu-split4.log")
+    if [ "$rc" -eq 1 ] && [ -n "$late" ] && [ "$late" -gt 0 ]; then
+        ok "split scheduling at 62 MIPS: overload detected ($late late epochs counted, exit 1)"
+    else
+        sed 's/^/    /' "$T/qemu-split4.log"; ko "split scheduling overload (exit $rc, late '${late}')"
     fi
     sh "$D/run-fw.sh" "$T/vpms-fw-bad.elf" "$T/qemu-bad.log"; rc=$?
     if [ "$rc" -eq 1 ] && grep -q '^vpms-fw: FAIL' "$T/qemu-bad.log"; then

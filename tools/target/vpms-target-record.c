@@ -8,7 +8,10 @@
  * vpms_run_tick, recording every sample in the order the HAL hands it out and
  * a digest of every output (fw_digest). It then replays the recorded samples
  * through the firmware's own table HAL (port/cortexm/mps2/fw_app.c) and
- * requires the same digest, and writes a C source with the configuration, the
+ * requires the same digest, runs them once more with split scheduling
+ * (vpms_run_tick_split, the filter task's vpms_epoch right after each tick:
+ * the reference any timing that meets the hand-off must reproduce), and
+ * writes a C source with the configuration, the
  * initial alignments, the samples (hex-float literals: exact) and the
  * reference digests, which the firmware compiles in (fw_stream_t).
  *
@@ -108,8 +111,8 @@ static void emit_image(FILE *f, const char *lvalue, const void *p, size_t n)
 }
 
 static int write_stream(FILE *f, const rec_t *r, const sim_scenario_t *sc, uint32_t n_ticks,
-                        uint64_t digest, const uint32_t *tick_hash, double duration_s,
-                        uint64_t seed)
+                        const uint64_t digest[2], uint32_t *const tick_hash[2],
+                        double duration_s, uint64_t seed)
 {
     const vpms_config_t *c = &g_cfg;
     if (sizeof c->imu[0] % 8u || sizeof c->ds % 8u || sizeof c->ns % 8u || sizeof c->init[0] % 8u) {
@@ -155,17 +158,23 @@ static int write_stream(FILE *f, const rec_t *r, const sim_scenario_t *sc, uint3
         }
         fprintf(f, "}},\n");
     }
-    fprintf(f, "};\nstatic const uint32_t tick_hash[%" PRIu32 "] = {\n", n_ticks);
-    for (uint32_t k = 0; k < n_ticks; ++k) {
-        fprintf(f, "0x%08" PRIx32 "u,%s", tick_hash[k], (k % 8u == 7u) ? "\n" : "");
+    fprintf(f, "};\n");
+    for (int m = 0; m < 2; ++m) {
+        fprintf(f, "static const uint32_t tick_hash_%s[%" PRIu32 "] = {\n", m ? "split" : "step",
+                n_ticks);
+        for (uint32_t k = 0; k < n_ticks; ++k) {
+            fprintf(f, "0x%08" PRIx32 "u,%s", tick_hash[m][k], (k % 8u == 7u) ? "\n" : "");
+        }
+        fprintf(f, "};\n");
     }
-    fprintf(f, "};\n\nstatic void config(vpms_config_t *cfg)\n{\n    vpms_config_default(cfg);\n");
+    fprintf(f, "\nstatic void config(vpms_config_t *cfg)\n{\n    vpms_config_default(cfg);\n");
     fprintf(f, "    cfg->t0_us = %" PRId64 ";\n", c->t0_us);
     fprintf(f, "    cfg->imu_rate_hz = %" PRIu32 "u;\n", c->imu_rate_hz);
     fprintf(f, "    cfg->filter_divisor = %" PRIu32 "u;\n", c->filter_divisor);
     fprintf(f, "    cfg->ds_rate_hz = %" PRIu32 "u;\n", c->ds_rate_hz);
     fprintf(f, "    cfg->ns_rate_hz = %" PRIu32 "u;\n", c->ns_rate_hz);
     fprintf(f, "    cfg->phi_order = %" PRIu32 "u;\n", c->phi_order);
+    fprintf(f, "    cfg->epoch_apply_ticks = %" PRIu32 "u;\n", c->epoch_apply_ticks);
     fprintf(f, "    cfg->correction = %s;\n",
             c->correction == VPMS_OPEN_LOOP ? "VPMS_OPEN_LOOP" : "VPMS_CLOSED_LOOP");
     fprintf(f, "    cfg->use_imu1 = %d;\n", c->use_imu1);
@@ -198,8 +207,9 @@ static int write_stream(FILE *f, const rec_t *r, const sim_scenario_t *sc, uint3
         }
         fprintf(f, "}}");
     }
-    fprintf(f, "},\n    %" PRIu32 "u, 0x%016" PRIx64 "ull ^ FW_DIGEST_XOR, tick_hash, config\n};\n",
-            n_ticks, digest);
+    fprintf(f, "},\n    %" PRIu32 "u,\n    {0x%016" PRIx64 "ull ^ FW_DIGEST_XOR, 0x%016" PRIx64
+               "ull ^ FW_DIGEST_XOR},\n    {tick_hash_step, tick_hash_split}, config\n};\n",
+            n_ticks, digest[0], digest[1]);
     return !ferror(f);
 }
 
@@ -263,27 +273,51 @@ int main(int argc, char **argv)
         fprintf(stderr, "vpms-target-record: scenario: %s\n", vpms_status_str(g_port.last_error));
         return 1;
     }
-    /* The same samples through the firmware's table HAL must give the same run. */
+    /* The same samples through the firmware's table HAL must give the same run;
+     * then the split-scheduling reference: the filter task right after each tick. */
+    uint32_t *split_hash = calloc(n_ticks, sizeof *split_hash);
+    if (split_hash == NULL) {
+        return 1;
+    }
     fw_stream_t mem = {{r.imu[0], r.imu[1]}, {r.n_imu[0], r.n_imu[1]}, r.ds, r.n_ds, r.ns, r.n_ns,
-                       {g_sc.nav_init[0], g_sc.nav_init[1]}, n_ticks, h, tick_hash, mem_config};
+                       {g_sc.nav_init[0], g_sc.nav_init[1]}, n_ticks, {h, 0u},
+                       {tick_hash, NULL}, mem_config};
     static vpms_t sys2;
     fw_result_t res;
-    st = fw_run(&mem, &sys2, &out, &res);
+    st = fw_run(&mem, FW_STEP, &sys2, &out, &res);
     if (st != VPMS_OK || res.digest != h || res.first_mismatch >= 0) {
         fprintf(stderr, "vpms-target-record: replay through the table HAL differs (status %s, "
                         "first tick %" PRId32 ")\n", vpms_status_str(st), res.first_mismatch);
         return 1;
     }
+    static fw_ctx_t ctx;
+    st = fw_start(&ctx, &mem, &sys2, &out, FW_SPLIT);
+    for (uint32_t k = 0; st == VPMS_OK && fw_tick(&ctx); ++k) {
+        split_hash[k] = (uint32_t)ctx.last_tick_hash;
+        fw_task(&ctx);
+    }
+    fw_result_t res_split;
+    fw_finish(&ctx, &res_split);
+    if (st != VPMS_OK || res_split.ticks != n_ticks || res_split.sched.epochs_late != 0u ||
+        res_split.sched.epochs_skipped != 0u) {
+        fprintf(stderr, "vpms-target-record: split run failed (status %s, %" PRIu32 " ticks)\n",
+                vpms_status_str(st), res_split.ticks);
+        return 1;
+    }
+    const uint64_t digests[2] = {h, res_split.digest};
+    uint32_t *const hashes[2] = {tick_hash, split_hash};
     FILE *f = fopen(out_path, "w");
-    if (f == NULL || !write_stream(f, &r, &g_sc, n_ticks, h, tick_hash, duration_s, seed) ||
+    if (f == NULL || !write_stream(f, &r, &g_sc, n_ticks, digests, hashes, duration_s, seed) ||
         fclose(f) != 0) {
         fprintf(stderr, "vpms-target-record: cannot write %s\n", out_path);
         return 1;
     }
     printf("vpms-target-record: %" PRIu32 " ticks, %" PRIu32 " epochs, %" PRIu32
            " step errors, samples imu %" PRIu32 "+%" PRIu32 " ds %" PRIu32 " ns %" PRIu32
-           ", digest %016" PRIx64 " -> %s\n",
-           n_ticks, epochs, errors, r.n_imu[0], r.n_imu[1], r.n_ds, r.n_ns, h, out_path);
+           ", digest %016" PRIx64 " (split scheduling %016" PRIx64 ", %" PRIu32
+           " epochs applied) -> %s\n",
+           n_ticks, epochs, errors, r.n_imu[0], r.n_imu[1], r.n_ds, r.n_ns, h, res_split.digest,
+           res_split.sched.epochs_applied, out_path);
     return 0;
 }
 

@@ -77,41 +77,85 @@ uint64_t fw_digest(uint64_t h, vpms_status_t st, const vpms_output_t *out)
 
 static fw_table_hal_t g_table;
 
-vpms_status_t fw_run(const fw_stream_t *st, vpms_t *sys, vpms_output_t *out, fw_result_t *res)
+vpms_status_t fw_start(fw_ctx_t *c, const fw_stream_t *st, vpms_t *sys, vpms_output_t *out,
+                       fw_mode_t mode)
 {
     vpms_config_t cfg;
-    vpms_hal_t hal;
-    memset(res, 0, sizeof *res);
-    res->first_mismatch = -1;
+    memset(c, 0, sizeof *c);
+    c->st = st;
+    c->sys = sys;
+    c->out = out;
+    c->mode = mode;
+    c->res.first_mismatch = -1;
+    c->h = FW_DIGEST_SEED;
     st->config(&cfg);
-    res->init_status = vpms_init(sys, &cfg, &st->init[VPMS_IMU1], &st->init[VPMS_IMU2]);
-    if (res->init_status != VPMS_OK) {
-        return res->init_status;
+    c->res.init_status = vpms_init(sys, &cfg, &st->init[VPMS_IMU1], &st->init[VPMS_IMU2]);
+    if (c->res.init_status != VPMS_OK) {
+        return c->res.init_status;
     }
-    fw_table_hal_init(&g_table, st, &hal);
-    const int64_t period_us = 1000000 / (int64_t)cfg.imu_rate_hz;
+    fw_table_hal_init(&g_table, st, &c->hal);
+    c->t0_us = cfg.t0_us;
+    c->period_us = 1000000 / (int64_t)cfg.imu_rate_hz;
     memset(out, 0, sizeof *out);
-    uint64_t h = FW_DIGEST_SEED;
-    for (uint32_t k = 0; k < st->n_ticks; ++k) {
-        g_table.now_us = cfg.t0_us + (int64_t)k * period_us;
-        fw_mark_tick_begin();
-        const vpms_status_t s = vpms_run_tick(sys, &hal, out);
-        fw_mark_tick_end();
-        if (out->filter_updated) {
-            fw_mark_epoch();
-            ++res->epochs;
-        }
-        if (s != VPMS_OK) {
-            ++res->step_errors;
-        }
-        const uint64_t tick_h = fw_digest(FW_DIGEST_SEED, s, out);
-        h = fw_fnv(h, &tick_h, sizeof tick_h);
-        if (st->tick_hash != NULL && res->first_mismatch < 0 &&
-            st->tick_hash[k] != (uint32_t)tick_h) {
-            res->first_mismatch = (int32_t)k;
-        }
-        ++res->ticks;
-    }
-    res->digest = h;
     return VPMS_OK;
+}
+
+int fw_tick(fw_ctx_t *c)
+{
+    if (c->k >= c->st->n_ticks || c->res.init_status != VPMS_OK) {
+        return 0;
+    }
+    const uint32_t k = c->k;
+    g_table.now_us = c->t0_us + (int64_t)k * c->period_us;
+    fw_mark_tick_begin();
+    const vpms_status_t s = (c->mode == FW_SPLIT) ? vpms_run_tick_split(c->sys, &c->hal, c->out)
+                                                  : vpms_run_tick(c->sys, &c->hal, c->out);
+    fw_mark_tick_end();
+    if (c->out->filter_updated) {
+        fw_mark_epoch();
+        ++c->res.epochs;
+    }
+    if (s != VPMS_OK) {
+        ++c->res.step_errors;
+    }
+    const uint64_t tick_h = fw_digest(FW_DIGEST_SEED, s, c->out);
+    c->h = fw_fnv(c->h, &tick_h, sizeof tick_h);
+    c->last_tick_hash = tick_h;
+    const uint32_t *ref = c->st->tick_hash[c->mode];
+    if (ref != NULL && c->res.first_mismatch < 0 && ref[k] != (uint32_t)tick_h) {
+        c->res.first_mismatch = (int32_t)k;
+    }
+    ++c->res.ticks;
+    c->k = k + 1u;
+    return 1;
+}
+
+void fw_task(fw_ctx_t *c)
+{
+    fw_mark_task_begin();
+    (void)vpms_epoch(c->sys);
+    fw_mark_task_end();
+}
+
+void fw_finish(fw_ctx_t *c, fw_result_t *res)
+{
+    c->res.digest = c->h;
+    c->res.sched = c->out->sched;
+    *res = c->res;
+}
+
+vpms_status_t fw_run(const fw_stream_t *st, fw_mode_t mode, vpms_t *sys, vpms_output_t *out,
+                     fw_result_t *res)
+{
+    static fw_ctx_t c;
+    const vpms_status_t st0 = fw_start(&c, st, sys, out, mode);
+    if (st0 == VPMS_OK) {
+        while (fw_tick(&c)) {
+            if (mode == FW_SPLIT) {
+                fw_task(&c);
+            }
+        }
+    }
+    fw_finish(&c, res);
+    return st0;
 }

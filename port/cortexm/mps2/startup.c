@@ -20,6 +20,8 @@ extern uint32_t __stack_bottom__, __stack_top__;
 int main(void);
 void Reset_Handler(void);
 void Fault_Handler(void);
+/* The tick interrupt: the application defines it; unexpected until then. */
+void SysTick_Handler(void) __attribute__((weak, alias("Fault_Handler")));
 
 /** Word the stack is painted with; fw_stack_high_water() finds the first one
  *  overwritten. */
@@ -36,7 +38,7 @@ const uintptr_t vpms_vectors[16] = {
     (uintptr_t)Fault_Handler, (uintptr_t)Fault_Handler, (uintptr_t)Fault_Handler,
     (uintptr_t)Fault_Handler, (uintptr_t)Fault_Handler, 0u, 0u, 0u, 0u,
     (uintptr_t)Fault_Handler, (uintptr_t)Fault_Handler, 0u,
-    (uintptr_t)Fault_Handler, (uintptr_t)Fault_Handler,
+    (uintptr_t)Fault_Handler, (uintptr_t)SysTick_Handler,
 };
 
 void Reset_Handler(void)
