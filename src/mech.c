@@ -136,8 +136,6 @@ vpms_status_t vpms_mech_init_q(vpms_mech_t *m, const vpms_mech_config_t *cfg,
     return VPMS_OK;
 }
 
-/* th^2 below which the attitude increment uses its Taylor series (th < 0.1 rad). */
-#define MECH_SERIES_TH2 0.01
 /* Earth-rotation angle: exact cos/sin (libm) every this many ticks, a rotation
  * of that base by a short series in between. */
 #define MECH_R3_RESYNC 1024u
@@ -158,16 +156,14 @@ static void attitude_update(const double q[4], const double q_lo[4], const doubl
 {
     const double th2 = vpms_v3_dot(phi, phi);
     double cm1, s; /* cos(th/2) - 1, sin(th/2)/th */
-    if (th2 < MECH_SERIES_TH2) {
-        /* Taylor series to th^8: the first term left out is below 3e-20
-         * relative for th < 0.1 rad (cm1: th^10 / (2^10 10!), s: th^10 / (2^11 11!)),
-         * under half an ulp; no sqrt, no sin, no division. */
-        cm1 = th2 * (-1.0 / 8.0 + th2 * (1.0 / 384.0 + th2 * (-1.0 / 46080.0
-                                                            + th2 * (1.0 / 10321920.0))));
-        s = 0.5 + th2 * (-1.0 / 48.0 + th2 * (1.0 / 3840.0 + th2 * (-1.0 / 645120.0
-                                                                + th2 * (1.0 / 185794560.0))));
+    /* (A Taylor series to th^8 below 0.1 rad, without sqrt and sin, broke the
+     * host/target bit identity of the split-scheduling firmware, where this
+     * runs in the SysTick interrupt: kept out until that is understood.) */
+    const double th = sqrt(th2);
+    if (th < 1e-5) {
+        cm1 = -th2 / 8.0 + th2 * th2 / 384.0;
+        s = 0.5 - th2 / 48.0;
     } else {
-        const double th = sqrt(th2);
         const double sq = sin(0.25 * th);
         cm1 = -2.0 * sq * sq;
         s = sin(0.5 * th) / th;
