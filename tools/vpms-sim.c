@@ -40,9 +40,47 @@ static void usage(FILE *f)
             "                [--runs N] [--correction closed|open] [--out DIR]\n"
             "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X] [--no-truth]]\n"
             "                [--can IFACE]\n"
+            "  motion beyond the parked aircraft (issue 12; on top of the scenario):\n"
+            "                [--fus-sine F:RX,RY,RZ[:LX,LY,LZ]]  rigid fuselage sinusoid (NS, IMU1,\n"
+            "                     IMU2 together), Hz, deg, mm; up to 4\n"
+            "                [--fus-bb RX,RY,RZ[:LX,LY,LZ]]  broadband fuselage RMS, deg, mm\n"
+            "                [--fus-band LO:HI]  its band, Hz (default 0.5:30)\n"
+            "                [--flex F:RX,RY,RZ]  extra IMU1 flex relative to the NS, Hz, deg\n"
+            "                [--ns-rate HZ] [--ns-pos-rate HZ] [--ns-latency-ms MS]\n"
+            "                [--ns-jitter-us US]  NS sample (attitude) rate, position fix\n"
+            "                     rate, delivery latency, time-stamp error sigma\n"
             "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
 }
 
+
+#define DEG2RAD (3.14159265358979323846 / 180.0)
+
+/* "F:A,B,C[:D,E,G]" (nf = 1) or "A,B,C[:D,E,G]" (nf = 0) */
+static int parse_vec(const char *v, int nf, double *f, double a[3], double b[3])
+{
+    char tail[8];
+    int n;
+    b[0] = b[1] = b[2] = 0.0;
+    if (nf) {
+        n = sscanf(v, "%lf:%lf,%lf,%lf:%lf,%lf,%lf%7s", f, &a[0], &a[1], &a[2], &b[0], &b[1], &b[2],
+                   tail);
+        return (n == 4 || n == 7) && *f > 0.0;
+    }
+    n = sscanf(v, "%lf,%lf,%lf:%lf,%lf,%lf%7s", &a[0], &a[1], &a[2], &b[0], &b[1], &b[2], tail);
+    return n == 3 || n == 6;
+}
+
+/* the issue-12 options edit a copy of the chosen preset */
+static sim_preset_t g_custom;
+
+static sim_preset_t *custom(sim_run_config_t *rc)
+{
+    if (rc->preset != &g_custom) {
+        g_custom = *rc->preset;
+        rc->preset = &g_custom;
+    }
+    return &g_custom;
+}
 
 static double vmax3(const double v[3])
 {
@@ -146,7 +184,7 @@ int main(int argc, char **argv)
         const char *a = argv[i];
         const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
         unsigned long long u;
-        double d;
+        double d, r3[3], l3[3];
         if (strcmp(a, "--quiet") == 0) {
             quiet = 1;
             continue;
@@ -166,9 +204,13 @@ int main(int argc, char **argv)
         }
         ++i;
         if (strcmp(a, "--scenario") == 0 || strcmp(a, "--preset") == 0) {
+            if (rc.preset == &g_custom) {
+                fprintf(stderr, "vpms-sim: --scenario must come before the motion options\n");
+                return 2;
+            }
             rc.preset = sim_preset_find(v);
             if (rc.preset == NULL) {
-                fprintf(stderr, "vpms-sim: unknown scenario '%s' (paper, tactical)\n", v);
+                fprintf(stderr, "vpms-sim: unknown scenario '%s' (paper, tactical, flight)\n", v);
                 return 2;
             }
         } else if (strcmp(a, "--seed") == 0 && cli_parse_u64(v, &u)) {
@@ -191,6 +233,49 @@ int main(int argc, char **argv)
             can_iface = v;
         } else if (strcmp(a, "--speed") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
             speed = d;
+        } else if (strcmp(a, "--fus-sine") == 0 && parse_vec(v, 1, &d, r3, l3) &&
+                   (rc.preset != &g_custom || g_custom.fus.n_sines < 4u)) {
+            sim_preset_t *c = custom(&rc);
+            sim_mode_t *m = &c->fus.sines[c->fus.n_sines++];
+            m->freq_hz = d;
+            for (int k = 0; k < 3; ++k) {
+                m->ang_amp_rad[k] = r3[k] * DEG2RAD;
+                m->lin_amp_m[k] = l3[k] * 1e-3;
+            }
+        } else if (strcmp(a, "--fus-bb") == 0 && parse_vec(v, 0, &d, r3, l3)) {
+            sim_preset_t *c = custom(&rc);
+            for (int k = 0; k < 3; ++k) {
+                c->fus.bb_rot_rms_rad[k] = r3[k] * DEG2RAD;
+                c->fus.bb_lin_rms_m[k] = l3[k] * 1e-3;
+            }
+            c->fus.bb_terms = SIM_FUS_BB_MAX;
+            if (!(c->fus.bb_hi_hz > 0.0)) {
+                c->fus.bb_lo_hz = 0.5;
+                c->fus.bb_hi_hz = 30.0;
+            }
+        } else if (strcmp(a, "--fus-band") == 0 && sscanf(v, "%lf:%lf", &r3[0], &r3[1]) == 2 &&
+                   r3[0] > 0.0 && r3[1] > r3[0]) {
+            sim_preset_t *c = custom(&rc);
+            c->fus.bb_lo_hz = r3[0];
+            c->fus.bb_hi_hz = r3[1];
+        } else if (strcmp(a, "--flex") == 0 && parse_vec(v, 1, &d, r3, l3)) {
+            sim_preset_t *c = custom(&rc);
+            c->flex.freq_hz = d;
+            for (int k = 0; k < 3; ++k) {
+                c->flex.ang_amp_rad[k] = r3[k] * DEG2RAD;
+                c->flex.lin_amp_m[k] = l3[k] * 1e-3;
+            }
+        } else if (strcmp(a, "--ns-rate") == 0 && cli_parse_u64(v, &u) && u >= 1u && u <= 1000u &&
+                   1000000u % u == 0u) {
+            custom(&rc)->ns_rate_hz = (uint32_t)u;
+        } else if (strcmp(a, "--ns-pos-rate") == 0 && cli_parse_u64(v, &u) && u >= 1u &&
+                   u <= 1000u && 1000000u % u == 0u) {
+            custom(&rc)->ns_pos_rate_hz = (uint32_t)u;
+        } else if (strcmp(a, "--ns-latency-ms") == 0 && cli_parse_double(v, &d) && d >= 0.0 &&
+                   d <= 400.0) {
+            custom(&rc)->ns_latency_us = (int64_t)llround(d * 1000.0);
+        } else if (strcmp(a, "--ns-jitter-us") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
+            custom(&rc)->ns_jitter_us = d;
         } else {
             fprintf(stderr, "vpms-sim: bad option or value: %s %s\n", a, v);
             usage(stderr);
@@ -198,6 +283,15 @@ int main(int argc, char **argv)
         }
     }
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
+    if (rc.preset == &g_custom) {
+        const sim_preset_t *c = &g_custom;
+        if ((c->ns_pos_rate_hz != 0u && c->ns_rate_hz % c->ns_pos_rate_hz != 0u) ||
+            3.0 * c->ns_jitter_us >= 0.5e6 / (double)c->ns_rate_hz) {
+            fprintf(stderr, "vpms-sim: the NS position rate must divide the NS rate and 3 x "
+                            "jitter stay below half the NS period\n");
+            return 2;
+        }
+    }
     rc.progress = quiet ? 0 : (isatty(fileno(stderr)) ? 1 : 2);
     if (can_iface != NULL) {
         can_sim_opts_t co;

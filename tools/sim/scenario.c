@@ -11,6 +11,9 @@
 #define DEG (PI / 180.0)
 #define DEG_PER_H (DEG / 3600.0)
 #define G0 9.80665
+/* terms of one IMU point's vibration (modes + multisine), fixed so that the
+ * draws of a seed do not depend on VPMS_TRAJ_MAX_TERMS */
+#define SIM_VIB_TERMS 8u
 
 /*
  * ======================= Preset "paper" (section 8) =======================
@@ -165,12 +168,21 @@
         55.97, 37.41, 190.0, 65.0, 0.8, -0.3,                                \
         {0.0, 0.0, 1.1}, {0.0, 0.0, 9.6}, VIB_IMU1, VIB_IMU2
 
+#define Z3 {0.0, 0.0, 0.0}
+#define NO_MODE {0.0, Z3, Z3}
+/* the issue-12 fields of a parked preset: still fuselage, no extra flex, NS
+ * position with every sample, no latency or jitter, parked */
+#define PARKED_EXTRA                                                         \
+    {0u, {NO_MODE, NO_MODE, NO_MODE, NO_MODE}, Z3, Z3, 0.0, 0.0, 0u},        \
+        NO_MODE, 0u, 0, 0.0, NULL
+
 const sim_preset_t sim_preset_paper = {
     "paper",
     "paper section 8: 0.3 deg/h, 0.001 m/s^2, DS 0.02 m, NS 20 m / 0.1 m/s",
     1000u, 10u, 100u, 10u,
     PAPER_IMU_SPEC,
     SCENARIO_COMMON,
+    PARKED_EXTRA,
 };
 
 const sim_preset_t sim_preset_tactical = {
@@ -179,6 +191,7 @@ const sim_preset_t sim_preset_tactical = {
     1000u, 10u, 100u, 10u,
     TACTICAL_IMU_SPEC,
     SCENARIO_COMMON,
+    PARKED_EXTRA,
 };
 
 const sim_preset_t *sim_preset_find(const char *name)
@@ -228,7 +241,10 @@ static void stream_seed(rng_t *r, uint64_t seed, uint64_t id)
     rng_seed(r, z ^ (z >> 32));
 }
 
-enum { STREAM_SETUP = 0, STREAM_IMU1 = 1, STREAM_IMU2 = 2, STREAM_DS = 3, STREAM_NS = 4 };
+enum {
+    STREAM_SETUP = 0, STREAM_IMU1 = 1, STREAM_IMU2 = 2, STREAM_DS = 3, STREAM_NS = 4,
+    STREAM_FUS = 5 /* fuselage vibration, flex (issue 12): the older draws stay */
+};
 
 static void normal3(rng_t *r, double sigma, double out[3])
 {
@@ -314,18 +330,28 @@ static vpms_status_t add_multisine(vpms_traj_t *tr, rng_t *r, const sim_vib_t *v
     return VPMS_OK;
 }
 
+/* Trajectory of an IMU point at r_body (O -> point, fuselage axes). rooted:
+ * the fuselage is still, the point is ECS-rooted as before issue 12 (R0 =
+ * O + A_base r_body, axes A_base); else it is relative to the fuselage frame
+ * at O (offset r_body, axes = fuselage axes). */
 static vpms_status_t build_traj(vpms_traj_t *tr, rng_t *r, const double r_o_ecef[3],
                                 const double a_base[3][3], const double r_body[3],
-                                const sim_vib_t *v)
+                                const sim_vib_t *v, int rooted)
 {
-    double off[3], r0[3];
-    vpms_m3_mul_v(a_base, r_body, off);
-    vpms_v3_add(r_o_ecef, off, r0);
-    vpms_status_t st = vpms_traj_init(tr, r0, a_base);
+    double off[3], r0[3], eye[3][3];
+    vpms_status_t st;
+    if (rooted) {
+        vpms_m3_mul_v(a_base, r_body, off);
+        vpms_v3_add(r_o_ecef, off, r0);
+        st = vpms_traj_init(tr, r0, a_base);
+    } else {
+        vpms_m3_identity(eye);
+        st = vpms_traj_init(tr, r_body, (const double (*)[3])eye);
+    }
     if (st != VPMS_OK) {
         return st;
     }
-    if (v->n_modes > 4u || v->n_modes > VPMS_TRAJ_MAX_TERMS) {
+    if (v->n_modes > 4u) {
         return VPMS_E_RANGE;
     }
     for (unsigned m = 0; m < v->n_modes; ++m) {
@@ -339,10 +365,84 @@ static vpms_status_t build_traj(vpms_traj_t *tr, rng_t *r, const double r_o_ecef
         }
     }
     /* the rest of the term budget goes to the random motion */
-    const unsigned n_rand = (unsigned)VPMS_TRAJ_MAX_TERMS - v->n_modes;
+    const unsigned n_rand = SIM_VIB_TERMS - v->n_modes;
     st = add_multisine(tr, r, v, v->rand_lin_rms_m, n_rand, 0);
     if (st == VPMS_OK) {
         st = add_multisine(tr, r, v, v->rand_ang_rms_rad, n_rand, 1);
+    }
+    return st;
+}
+
+/* Flat-spectrum multisine: n components, one per equal sub-band of [lo, hi]
+ * (frequency uniform within it), random phase and per-axis sign, amplitude
+ * sqrt(2/n) rms so that sum amp^2/2 = rms^2 per axis. */
+static vpms_status_t add_broadband(vpms_traj_t *tr, rng_t *r, const double rms[3], double lo,
+                                   double hi, unsigned n, int rot)
+{
+    for (unsigned j = 0; j < n; ++j) {
+        const double f = lo + (hi - lo) * ((double)j + rng_uniform(r)) / (double)n;
+        const double ph = 2.0 * PI * rng_uniform(r);
+        double amp[3];
+        for (int k = 0; k < 3; ++k) {
+            const double sg = (rng_uniform(r) < 0.5) ? -1.0 : 1.0;
+            amp[k] = sg * rms[k] * sqrt(2.0 / (double)n);
+        }
+        vpms_status_t st = rot ? vpms_traj_add_rot(tr, amp, f, ph) : vpms_traj_add_pos(tr, amp, f, ph);
+        if (st != VPMS_OK) {
+            return st;
+        }
+    }
+    return VPMS_OK;
+}
+
+static int fus_has_motion(const sim_fus_vib_t *fv)
+{
+    double s = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        s += fabs(fv->bb_lin_rms_m[k]) + fabs(fv->bb_rot_rms_rad[k]);
+    }
+    return fv->n_sines > 0u || (fv->bb_terms > 0u && s > 0.0);
+}
+
+/* The fuselage frame at O: rooted at the site (parked) or relative to the
+ * flight frame; rigid vibration terms from the fuselage stream. */
+static vpms_status_t build_fus(sim_scenario_t *sc, rng_t *r)
+{
+    const sim_preset_t *p = sc->preset;
+    const sim_fus_vib_t *fv = &p->fus;
+    vpms_status_t st;
+    if (p->flight != NULL) {
+        const double zero[3] = {0.0, 0.0, 0.0};
+        double eye[3][3];
+        vpms_m3_identity(eye);
+        st = vpms_traj_init(&sc->traj_fus, zero, (const double (*)[3])eye);
+    } else {
+        st = vpms_traj_init(&sc->traj_fus, sc->r_o_ecef, (const double (*)[3])sc->a_base);
+    }
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (fv->n_sines > 4u || fv->bb_terms > SIM_FUS_BB_MAX ||
+        (fv->bb_terms > 0u && !(fv->bb_lo_hz > 0.0 && fv->bb_hi_hz > fv->bb_lo_hz))) {
+        return VPMS_E_RANGE;
+    }
+    for (unsigned m = 0; m < fv->n_sines; ++m) {
+        const double ph = 2.0 * PI * rng_uniform(r);
+        st = vpms_traj_add_pos(&sc->traj_fus, fv->sines[m].lin_amp_m, fv->sines[m].freq_hz, ph);
+        if (st == VPMS_OK) {
+            st = vpms_traj_add_rot(&sc->traj_fus, fv->sines[m].ang_amp_rad, fv->sines[m].freq_hz, ph);
+        }
+        if (st != VPMS_OK) {
+            return st;
+        }
+    }
+    if (fv->bb_terms > 0u) {
+        st = add_broadband(&sc->traj_fus, r, fv->bb_lin_rms_m, fv->bb_lo_hz, fv->bb_hi_hz,
+                           fv->bb_terms, 0);
+        if (st == VPMS_OK) {
+            st = add_broadband(&sc->traj_fus, r, fv->bb_rot_rms_rad, fv->bb_lo_hz, fv->bb_hi_hz,
+                               fv->bb_terms, 1);
+        }
     }
     return st;
 }
@@ -388,16 +488,46 @@ vpms_status_t sim_scenario_init(sim_scenario_t *sc, const sim_preset_t *p, uint6
     }
     rng_t setup;
     stream_seed(&setup, seed, STREAM_SETUP);
+    for (int i = 0; i < SIM_N_FRAMES; ++i) {
+        sc->cache_t_us[i] = INT64_MIN;
+    }
+    sc->fus_moving = (p->flight != NULL) || fus_has_motion(&p->fus);
+    if (p->flight != NULL) {
+        st = sim_flight_init(&sc->flight, p->flight);
+        if (st != VPMS_OK) {
+            return st;
+        }
+    }
+    const int rooted = !sc->fus_moving;
     /* Draw order is fixed: trajectories, IMU errors, DS, NS, IS, alignment. */
     st = build_traj(&sc->traj[VPMS_IMU1], &setup, sc->r_o_ecef, sc->a_base, p->r_o1_body_m,
-                    &p->vib_imu1);
+                    &p->vib_imu1, rooted);
     if (st != VPMS_OK) {
         return st;
     }
     st = build_traj(&sc->traj[VPMS_IMU2], &setup, sc->r_o_ecef, sc->a_base, p->r_o2_body_m,
-                    &p->vib_imu2);
+                    &p->vib_imu2, rooted);
     if (st != VPMS_OK) {
         return st;
+    }
+    {
+        rng_t fr;
+        stream_seed(&fr, seed, STREAM_FUS);
+        st = build_fus(sc, &fr);
+        if (st == VPMS_OK && p->flex.freq_hz > 0.0) {
+            /* extra IMU1 flex relative to the NS, fuselage axes (= base axes when rooted) */
+            double amp_l[3], amp_r[3];
+            const double ph = 2.0 * PI * rng_uniform(&fr);
+            vpms_v3_copy(p->flex.lin_amp_m, amp_l);
+            vpms_v3_copy(p->flex.ang_amp_rad, amp_r);
+            st = vpms_traj_add_pos(&sc->traj[VPMS_IMU1], amp_l, p->flex.freq_hz, ph);
+            if (st == VPMS_OK) {
+                st = vpms_traj_add_rot(&sc->traj[VPMS_IMU1], amp_r, p->flex.freq_hz, ph);
+            }
+        }
+        if (st != VPMS_OK) {
+            return st;
+        }
     }
     imu_err_init(&sc->imu_err[VPMS_IMU1], &setup, &p->imu, (double)p->imu_rate_hz, seed,
                  STREAM_IMU1);
@@ -422,13 +552,14 @@ vpms_status_t sim_scenario_init(sim_scenario_t *sc, const sim_preset_t *p, uint6
     normal3(&setup, p->ns.lever_sigma_m, is_err);
     vpms_v3_add(p->r_o1_body_m, is_err, sc->r_k1_stored_ns_m);
 
+    sc->ns_fix_t_us = INT64_MIN;
     for (int i = 0; i < VPMS_N_IMU; ++i) {
-        sc->cache_t_us[i] = INT64_MIN;
-        vpms_traj_sample_t m0;
-        st = vpms_traj_eval(&sc->traj[i], 0.0, &m0);
+        const vpms_traj_sample_t *mp;
+        st = sim_motion(sc, i, 0, &mp);
         if (st != VPMS_OK) {
             return st;
         }
+        const vpms_traj_sample_t m0 = *mp;
         double dr[3], du[3], th[3], rot[3][3];
         normal3(&setup, p->init.dr_sigma_m, dr);
         normal3(&setup, p->init.du_sigma_mps, du);
@@ -473,12 +604,31 @@ vpms_status_t sim_motion(sim_scenario_t *sc, int which, int64_t t_us,
     if (sc == NULL || m == NULL) {
         return VPMS_E_NULL;
     }
-    if (which < 0 || which >= VPMS_N_IMU) {
+    if (which < 0 || which >= SIM_N_FRAMES) {
         return VPMS_E_RANGE;
     }
     if (sc->cache_t_us[which] != t_us) {
-        vpms_status_t st = vpms_traj_eval(&sc->traj[which], (double)t_us * 1e-6,
-                                          &sc->cache[which]);
+        const double t = (double)t_us * 1e-6;
+        vpms_status_t st;
+        if (which == SIM_FUS) {
+            if (sc->preset->flight != NULL) {
+                vpms_traj_sample_t ac;
+                st = sim_flight_eval(&sc->flight, t, &ac);
+                if (st == VPMS_OK) {
+                    st = vpms_traj_eval_child(&ac, &sc->traj_fus, t, &sc->cache[which]);
+                }
+            } else {
+                st = vpms_traj_eval(&sc->traj_fus, t, &sc->cache[which]);
+            }
+        } else if (sc->fus_moving) {
+            const vpms_traj_sample_t *f;
+            st = sim_motion(sc, SIM_FUS, t_us, &f);
+            if (st == VPMS_OK) {
+                st = vpms_traj_eval_child(f, &sc->traj[which], t, &sc->cache[which]);
+            }
+        } else {
+            st = vpms_traj_eval(&sc->traj[which], t, &sc->cache[which]);
+        }
         if (st != VPMS_OK) {
             sc->cache_t_us[which] = INT64_MIN;
             return st;
@@ -541,10 +691,13 @@ vpms_status_t sim_truth_eval(sim_scenario_t *sc, int64_t t_us, sim_truth_t *tr)
     if (sc == NULL || tr == NULL) {
         return VPMS_E_NULL;
     }
-    const vpms_traj_sample_t *m1, *m2;
+    const vpms_traj_sample_t *m1, *m2, *mo;
     vpms_status_t st = sim_motion(sc, VPMS_IMU1, t_us, &m1);
     if (st == VPMS_OK) {
         st = sim_motion(sc, VPMS_IMU2, t_us, &m2);
+    }
+    if (st == VPMS_OK) {
+        st = sim_motion(sc, SIM_FUS, t_us, &mo);
     }
     if (st != VPMS_OK) {
         return st;
@@ -554,14 +707,25 @@ vpms_status_t sim_truth_eval(sim_scenario_t *sc, int64_t t_us, sim_truth_t *tr)
     /* eq. 8.2 with the true IMU1 attitude */
     vpms_v3_sub(m2->r_ecef, m1->r_ecef, d);
     vpms_m3_tmul_v(m1->a_body_to_ecef, d, tr->disp_body1_m);
-    vpms_m3_tmul_v(sc->a_base, d, tr->r_k2_ns_m);
+    vpms_m3_tmul_v(mo->a_body_to_ecef, d, tr->r_k2_ns_m);
     vpms_v3_sub(m2->u_ecef, m1->u_ecef, d);
     vpms_m3_tmul_v(m1->a_body_to_ecef, d, tr->vel_body1_mps);
     vpms_v3_sub(m2->du_ecef, m1->du_ecef, d);
     vpms_m3_tmul_v(m1->a_body_to_ecef, d, tr->acc_body1_mps2);
-    vpms_v3_sub(m1->r_ecef, sc->r_o_ecef, d);
-    vpms_m3_tmul_v(sc->a_base, d, tr->r_k1_ns_m);
+    vpms_v3_sub(m1->r_ecef, mo->r_ecef, d);
+    vpms_m3_tmul_v(mo->a_body_to_ecef, d, tr->r_k1_ns_m);
     vpms_v3_zero(tr->dyn_disp_body1_m);
+    /* airframe-relative rate and acceleration (sim_truth_t) */
+    const double *w = m1->omega_rel_body, *dw = m1->domega_rel_body;
+    double wr[3], wv[3], dwr[3], wwr[3];
+    vpms_v3_cross(w, tr->disp_body1_m, wr);
+    vpms_v3_cross(w, tr->vel_body1_mps, wv);
+    vpms_v3_cross(dw, tr->disp_body1_m, dwr);
+    vpms_v3_cross(w, wr, wwr);
+    for (int i = 0; i < 3; ++i) {
+        tr->vel_rel_body1_mps[i] = tr->vel_body1_mps[i] - wr[i];
+        tr->acc_rel_body1_mps2[i] = tr->acc_body1_mps2[i] - dwr[i] - 2.0 * wv[i] + wwr[i];
+    }
     return VPMS_OK;
 }
 
@@ -610,14 +774,37 @@ vpms_status_t sim_ns_sample(sim_scenario_t *sc, int64_t t_us, vpms_ns_sample_t *
     if (e->t_last_us != INT64_MIN && t_us <= e->t_last_us) {
         return VPMS_E_TIME;
     }
-    e->t_last_us = t_us;
-    s->t_us = t_us;
-    const double sig = sc->preset->ns.position_sigma_m;
-    for (int i = 0; i < 3; ++i) {
-        /* O is parked: true velocity relative to the Earth is zero */
-        s->r_ecef_m[i] = sc->r_o_ecef[i] + e->pos_sys_ecef[i] + sig * rng_normal(&e->rng);
-        s->u_ecef_mps[i] = e->vel_sys_ecef[i];
+    const vpms_traj_sample_t *mo;
+    vpms_status_t st = sim_motion(sc, SIM_FUS, t_us, &mo);
+    if (st != VPMS_OK) {
+        return st;
     }
-    vpms_m3_mul(e->att_err, sc->a_base, s->a_ns_to_ecef);
+    const sim_preset_t *p = sc->preset;
+    e->t_last_us = t_us;
+    const double sig = p->ns.position_sigma_m;
+    const int64_t fix_us = (p->ns_pos_rate_hz > 0u) ? (int64_t)(1000000u / p->ns_pos_rate_hz) : 0;
+    if (fix_us == 0 || sc->ns_fix_t_us == INT64_MIN || t_us - sc->ns_fix_t_us >= fix_us) {
+        /* a new position fix (parked, the still fuselage gives U = 0 as before) */
+        for (int i = 0; i < 3; ++i) {
+            sc->ns_fix_r_ecef[i] = mo->r_ecef[i] + e->pos_sys_ecef[i] + sig * rng_normal(&e->rng);
+            sc->ns_fix_u_ecef[i] = mo->u_ecef[i] + e->vel_sys_ecef[i];
+        }
+        sc->ns_fix_t_us = t_us;
+    }
+    const double dt = (double)(t_us - sc->ns_fix_t_us) * 1e-6;
+    for (int i = 0; i < 3; ++i) {
+        s->r_ecef_m[i] = sc->ns_fix_r_ecef[i] + dt * sc->ns_fix_u_ecef[i];
+        s->u_ecef_mps[i] = sc->ns_fix_u_ecef[i];
+    }
+    vpms_m3_mul(e->att_err, mo->a_body_to_ecef, s->a_ns_to_ecef);
+    /* time-stamp error: Gaussian, clipped at 3 sigma (drawn only if enabled,
+     * so the NS stream of a run without jitter is unchanged) */
+    s->t_us = t_us;
+    if (p->ns_jitter_us > 0.0) {
+        double j = p->ns_jitter_us * rng_normal(&e->rng);
+        const double lim = 3.0 * p->ns_jitter_us;
+        j = (j > lim) ? lim : ((j < -lim) ? -lim : j);
+        s->t_us = t_us + (int64_t)llround(j);
+    }
     return VPMS_OK;
 }

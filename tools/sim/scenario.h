@@ -34,6 +34,7 @@
 #include "vpms/hpf.h"
 #include "vpms/vpms.h"
 #include "sim/traj.h"
+#include "sim/flight.h"
 #include "sim/rng.h"
 
 #ifdef __cplusplus
@@ -61,6 +62,22 @@ typedef struct {
     double band_lo_hz, band_hi_hz; /**< multisine frequencies drawn in this band */
 } sim_vib_t;
 
+/** Rigid fuselage vibration, fuselage axes, carried by the NS point O and
+ *  everything mounted on the airframe (NS, IMU1, IMU2 together): harmonic
+ *  terms (phase drawn per run) plus a broadband random-phase multisine with a
+ *  flat spectrum in [bb_lo_hz, bb_hi_hz]. All zero: a still fuselage. */
+typedef struct {
+    unsigned n_sines;           /**< used entries of sines[] (<= 4) */
+    sim_mode_t sines[4];        /**< amplitudes (not RMS), rotation about O */
+    double bb_lin_rms_m[3];     /**< broadband translation RMS per axis, m */
+    double bb_rot_rms_rad[3];   /**< broadband rotation RMS per axis, rad */
+    double bb_lo_hz, bb_hi_hz;  /**< band of the broadband components, Hz */
+    unsigned bb_terms;          /**< components (<= SIM_FUS_BB_MAX) */
+} sim_fus_vib_t;
+
+#define SIM_FUS_BB_MAX 16u
+
+
 /**
  * A scenario preset: every figure of the simulation, with its unit. The IMU,
  * DS and NS error figures are used both to generate the errors and as the
@@ -81,6 +98,20 @@ typedef struct {
     double heading_deg, pitch_deg, roll_deg;
     double r_o1_body_m[3], r_o2_body_m[3];
     sim_vib_t vib_imu1, vib_imu2;
+    /* ---- beyond the parked aircraft (issue 12); all zero = as before ---- */
+    sim_fus_vib_t fus;          /**< rigid fuselage vibration (NS, IMU1, IMU2) */
+    sim_mode_t flex;            /**< extra harmonic flex of IMU1 relative to the NS
+                                     (freq 0: none), fuselage axes, phase per run */
+    uint32_t ns_pos_rate_hz;    /**< NS position fix rate (divides ns_rate_hz; 0 =
+                                     every sample). Between fixes the NS reports the
+                                     last fix moved on with the velocity of its
+                                     instant (dead reckoning, as an NS output) */
+    int64_t ns_latency_us;      /**< NS delivery delay after its time stamp, us */
+    double ns_jitter_us;        /**< NS time-stamp error sigma (us, Gaussian,
+                                     clipped at 3 sigma): content at the grid time,
+                                     stamp = grid + jitter */
+    const struct sim_flight *flight; /**< in-flight trajectory of the aircraft
+                                     frame, or NULL: parked at the site */
 } sim_preset_t;
 
 /** The built-in presets, "paper" first. Table documented in scenario.c. */
@@ -128,14 +159,30 @@ typedef struct {
     double dyn_disp_body1_m[3];   /**< disp through the same high-pass as the core */
     double r_k1_ns_m[3];          /**< true O -> O1, NS axes */
     double r_k2_ns_m[3];          /**< true O1 -> O2, NS axes (what the DS measures) */
+    /** Airframe-relative rate and acceleration of R = disp_body1_m: the
+     *  derivatives in IMU1's rotating axes (w1 = IMU1's rate relative to ECS):
+     *  vel_rel = A1^T (U2 - U1) - w1 x R = vel_body1 - w1 x R,
+     *  acc_rel = acc_body1 - w1' x R - 2 w1 x vel_body1 + w1 x (w1 x R)
+     *  (i.e. acc_body1 = acc_rel + w1' x R + 2 w1 x vel_rel + w1 x (w1 x R):
+     *  Euler, Coriolis, centripetal). */
+    double vel_rel_body1_mps[3];
+    double acc_rel_body1_mps2[3];
 } sim_truth_t;
+
+/** Frames of sim_motion: the two IMUs, then the fuselage at O (NS). */
+#define SIM_FUS 2
+#define SIM_N_FRAMES 3
 
 typedef struct {
     const sim_preset_t *preset;
     uint64_t seed;
     double r_o_ecef[3];           /**< NS point O */
     double a_base[3][3];          /**< base ACS -> ECS (= NS attitude) */
-    vpms_traj_t traj[VPMS_N_IMU];
+    vpms_traj_t traj[VPMS_N_IMU]; /**< IMU points: ECS-rooted when the fuselage
+                                       is still, else relative to it */
+    vpms_traj_t traj_fus;         /**< fuselage frame at O (NS point and axes) */
+    int fus_moving;               /**< the fuselage moves (vibration or flight) */
+    sim_flight_state_t flight;    /**< in flight: the aircraft frame's evaluator */
     sim_imu_err_t imu_err[VPMS_N_IMU];
     sim_ds_err_t ds_err;
     sim_ns_err_t ns_err;
@@ -144,8 +191,10 @@ typedef struct {
     vpms_hp2_t hp;                /**< truth dynamic displacement */
     double hp_rate_hz;
     /* one-entry cache per trajectory (IMU, DS and truth ask for the same t) */
-    int64_t cache_t_us[VPMS_N_IMU];
-    vpms_traj_sample_t cache[VPMS_N_IMU];
+    int64_t cache_t_us[SIM_N_FRAMES];
+    vpms_traj_sample_t cache[SIM_N_FRAMES];
+    double ns_fix_r_ecef[3], ns_fix_u_ecef[3]; /**< last NS position fix (with errors) */
+    int64_t ns_fix_t_us;
 } sim_scenario_t;
 
 /**
@@ -163,7 +212,9 @@ vpms_status_t sim_scenario_init(sim_scenario_t *sc, const sim_preset_t *preset,
 void sim_scenario_config(const sim_scenario_t *sc, vpms_correction_t correction,
                          vpms_config_t *cfg);
 
-/** Exact motion of IMU `which` at t (cached). @return as vpms_traj_eval. */
+/** Exact motion of IMU `which` (VPMS_IMU1, VPMS_IMU2) or of the fuselage
+ *  frame at O (SIM_FUS: the NS point and axes) at t (cached).
+ *  @return as vpms_traj_eval. */
 vpms_status_t sim_motion(sim_scenario_t *sc, int which, int64_t t_us,
                          const vpms_traj_sample_t **m);
 

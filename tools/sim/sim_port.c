@@ -15,7 +15,7 @@ static int64_t now_cb(void *ctx)
 static int64_t due(sim_port_t *p, int k, int64_t up_to_us)
 {
     const int64_t t = p->next_k[k] * p->period_us[k];
-    if (t > up_to_us || t > p->end_us || p->last_error != VPMS_OK) {
+    if (t + p->latency_us[k] > up_to_us || t > p->end_us || p->last_error != VPMS_OK) {
         return -1;
     }
     return t;
@@ -101,7 +101,9 @@ vpms_status_t sim_port_init(sim_port_t *port, sim_scenario_t *sc, int64_t end_us
     for (int k = 0; k < 4; ++k) {
         port->period_us[k] = per[k];
         port->next_k[k] = 0;
+        port->latency_us[k] = 0;
     }
+    port->latency_us[P_NS] = pr->ns_latency_us > 0 ? pr->ns_latency_us : 0;
     port->last_error = VPMS_OK;
     hal->ctx = port;
     hal->now_us = now_cb;

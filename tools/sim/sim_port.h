@@ -27,6 +27,8 @@ typedef struct {
     int64_t end_us;                /**< no sample after this time */
     int64_t period_us[4];          /**< IMU1, IMU2, DS, NS sample periods */
     int64_t next_k[4];             /**< index of the next sample per sensor */
+    int64_t latency_us[4];         /**< delivery delay after the sample's grid time
+                                        (the NS: preset ns_latency_us; others 0) */
     vpms_status_t last_error;      /**< first scenario error (VPMS_OK if none) */
     vpms_output_t last_out;
     uint64_t n_published;

@@ -30,7 +30,7 @@ extern "C" {
 #endif
 
 /** Sinusoid terms per sum (translation, rotation). */
-#define VPMS_TRAJ_MAX_TERMS 8
+#define VPMS_TRAJ_MAX_TERMS 48
 
 /** One vector sinusoid: amp * sin(2 pi freq_hz t + phase_rad). */
 typedef struct {
@@ -60,6 +60,8 @@ typedef struct {
     double q_inertial[4];          /**< Lambda (paper convention, lambda0 >= 0) */
     double omega_body[3];          /**< omega_O absolute, rad/s (ACS) */
     double omega_rel_body[3];      /**< body rate relative to ECS, rad/s (ACS) */
+    double domega_rel_body[3];     /**< d/dt of omega_rel_body (components in the
+                                        moving ACS), rad/s^2 */
     double n_body[3];              /**< n_O specific force, m/s^2 (ACS) */
     double g_ecef[3];              /**< g_N(R), m/s^2 */
     double eps[3];                 /**< eps(t), rad */
@@ -90,6 +92,54 @@ vpms_status_t vpms_traj_add_rot(vpms_traj_t *tr, const double amp_rad[3],
  *         position leaves the gravity model's domain.
  */
 vpms_status_t vpms_traj_eval(const vpms_traj_t *tr, double t, vpms_traj_sample_t *out);
+
+/** Motion of a frame C relative to its parent P, in P axes: offset c and its
+ *  first two derivatives (m, m/s, m/s^2), attitude C -> P e, C's rate
+ *  relative to P in C axes v (rad/s) and its derivative dv (rad/s^2), and the
+ *  rotation vector eps it came from (copied into the sample, informative). */
+typedef struct {
+    double c[3], dc[3], ddc[3];
+    double e[3][3];
+    double v[3], dv[3];
+    double eps[3];
+} vpms_traj_rel_t;
+
+/** Relative motion of tr at t (see vpms_traj_eval_child for the model).
+ *  @return VPMS_OK; VPMS_E_NULL; VPMS_E_NONFINITE; VPMS_E_RANGE (|eps| >= pi). */
+vpms_status_t vpms_traj_rel_eval(const vpms_traj_t *tr, double t, vpms_traj_rel_t *rel);
+
+/** Compose a parent sample with a relative motion (formulas of
+ *  vpms_traj_eval_child) and complete it (vpms_traj_finish).
+ *  @return VPMS_OK; VPMS_E_NULL; VPMS_E_RANGE (outside the gravity model). */
+vpms_status_t vpms_traj_compose(const vpms_traj_sample_t *parent, const vpms_traj_rel_t *rel,
+                               double t, vpms_traj_sample_t *out);
+
+/**
+ * @brief Exact motion of a frame C carried by a moving parent frame P
+ *        (a point on a vibrating fuselage, a wing tip on it, ...).
+ *
+ * tr is read as C's motion relative to P: offset c(t) = r0 + M p(t) in P
+ * axes, attitude C -> P  E(t) = M exp(K_eps(t)), with M = tr->a_base (the
+ * mounting, fixed) and r0 = tr->r0_ecef (here an offset in P axes, m). With
+ * P's R, U, U', A, w = omega_rel_body, w' = domega_rel_body (all from parent):
+ *   R_C = R + A c,   U_C = U + A (w x c + c'),
+ *   U_C' = U' + A (w' x c + w x (w x c) + 2 w x c' + c''),
+ *   A_C = A E,  w_C = E^T w + v,  w_C' = E^T w' - v x (E^T w) + v',
+ * v = J_r(eps) eps' and v' = J_r eps'' + (dJ_r/dt) eps' (closed form).
+ * vpms_traj_eval is this with a parent at rest at the ECS origin, axes = ECS.
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_NONFINITE; VPMS_E_RANGE (as
+ *         vpms_traj_eval).
+ */
+vpms_status_t vpms_traj_eval_child(const vpms_traj_sample_t *parent, const vpms_traj_t *tr,
+                                   double t, vpms_traj_sample_t *out);
+
+/**
+ * @brief Complete a sample whose t, r_ecef, u_ecef, du_ecef, a_body_to_ecef,
+ *        omega_rel_body and domega_rel_body are set: absolute rate, gravity,
+ *        specific force n_O and the inertial quaternion (as vpms_traj_eval).
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_RANGE (outside the gravity model).
+ */
+vpms_status_t vpms_traj_finish(vpms_traj_sample_t *s);
 
 /**
  * @brief Site frame for an aircraft: R0 (ECS) of geodetic (lat, lon, h) and
