@@ -174,7 +174,8 @@
  * position with every sample, no latency or jitter, parked */
 #define PARKED_EXTRA                                                         \
     {0u, {NO_MODE, NO_MODE, NO_MODE, NO_MODE}, Z3, Z3, 0.0, 0.0, 0u},        \
-        NO_MODE, 0u, 0, 0.0, NULL
+        NO_MODE, 0u, 0, 0.0, NULL,                                           \
+        {0u, {{0.0, 0.0, Z3, Z3}, {0.0, 0.0, Z3, Z3}, {0.0, 0.0, Z3, Z3}}, 0.0, 0.0}
 
 const sim_preset_t sim_preset_paper = {
     "paper",
@@ -194,6 +195,52 @@ const sim_preset_t sim_preset_tactical = {
     PARKED_EXTRA,
 };
 
+/*
+ * ======================= Preset "flight" (issue 12) ========================
+ * Cruise at 200 m/s, 10 km, from the paper's site, heading 65 deg; script
+ * (sim_flight_default): 30 deg banked turn right 40-80 s, 2 g pull-up 110 s
+ * (6 s, then a 1.5 g-less push-over of 10.5 s), 360 deg roll 150-158 s, 30 deg
+ * turn left 180-220 s, roll back 250-258 s; quiet from 258 s (the statistics
+ * window, last 50 s, is straight flight after the manoeuvres).
+ * Wing (IMU2): the paper's harmonic modes off; turbulence-driven damped modes
+ * first bending 2.5 Hz zeta 2 % (RMS lin (2, 15, 0.5) mm, rot 0.15 deg about X),
+ * torsion 6 Hz zeta 3 % (lin 3 mm Y, rot 0.5 deg about Z), second bending 8 Hz
+ * zeta 2 % (lin 2 mm Y, rot 0.1 deg X); quasi-static tip deflection 0.10 m per
+ * g of load factor change (slope -0.014 rad/g about X).
+ * Fuselage: broadband 0.5-30 Hz RMS 0.005 deg, 0.1 mm (rigid, NS and IMUs).
+ * NS: 50 Hz attitude, 10 Hz position fixes, 20 ms latency. DS, IMUs, NS
+ * errors, IMU1 flex: as "paper".
+ */
+const sim_flight_t sim_flight_default = {
+    55.97, 37.41, 10000.0, 65.0, 200.0, 5u,
+    {{SIM_MAN_TURN, 40.0, 40.0, 4.0, 30.0 * DEG},
+     {SIM_MAN_PULLUP, 110.0, 6.0, 1.5, 2.0},
+     {SIM_MAN_ROLL, 150.0, 8.0, 0.0, 2.0 * PI},
+     {SIM_MAN_TURN, 180.0, 40.0, 4.0, -30.0 * DEG},
+     {SIM_MAN_ROLL, 250.0, 8.0, 0.0, -2.0 * PI}},
+};
+
+#define VIB_IMU2_FLIGHT                                                      \
+    {0u, {NO_MODE, NO_MODE, NO_MODE, NO_MODE}, Z3, Z3, 3.0, 0.3, 0.5, 12.0}
+
+const sim_preset_t sim_preset_flight = {
+    "flight",
+    "in flight: 200 m/s at 10 km, turns, 2 g pull-up, rolls, turbulence-driven wing modes",
+    1000u, 10u, 100u, 50u,
+    PAPER_IMU_SPEC,
+    COMMON_DS, COMMON_NS, 20.0, 0.1, 0.0, {1e-2, 0.05, 10.0},
+    55.97, 37.41, 10000.0, 65.0, 0.0, 0.0,
+    {0.0, 0.0, 1.1}, {0.0, 0.0, 9.6}, VIB_IMU1, VIB_IMU2_FLIGHT,
+    {0u, {NO_MODE, NO_MODE, NO_MODE, NO_MODE}, {1e-4, 1e-4, 1e-4},
+     {0.005 * DEG, 0.005 * DEG, 0.005 * DEG}, 0.5, 30.0, SIM_FUS_BB_MAX},
+    NO_MODE, 10u, 20000, 0.0, &sim_flight_default,
+    {3u,
+     {{2.5, 0.02, {0.002, 0.015, 0.0005}, {0.15 * DEG, 0.0, 0.0}},
+      {6.0, 0.03, {0.0, 0.003, 0.0}, {0.0, 0.0, 0.5 * DEG}},
+      {8.0, 0.02, {0.0, 0.002, 0.0}, {0.1 * DEG, 0.0, 0.0}}},
+     0.10, -0.014},
+};
+
 const sim_preset_t *sim_preset_find(const char *name)
 {
     if (name == NULL) {
@@ -204,6 +251,9 @@ const sim_preset_t *sim_preset_find(const char *name)
     }
     if (strcmp(name, sim_preset_tactical.name) == 0) {
         return &sim_preset_tactical;
+    }
+    if (strcmp(name, sim_preset_flight.name) == 0) {
+        return &sim_preset_flight;
     }
     return NULL;
 }
@@ -395,6 +445,64 @@ static vpms_status_t add_broadband(vpms_traj_t *tr, rng_t *r, const double rms[3
     return VPMS_OK;
 }
 
+/* |H(f)|^2 of a damped mode, f in units of f_n */
+static double mode_gain2(double r, double zeta)
+{
+    const double a = 1.0 - r * r, b = 2.0 * zeta * r;
+    return 1.0 / (a * a + b * b);
+}
+
+/* Turbulence-driven wing modes as stratified multisines (sim_wing_mode_t). */
+static vpms_status_t add_wing_modes(vpms_traj_t *tr, rng_t *r, const sim_wing_t *w)
+{
+    enum { NG = 4000 };
+    static double cdf[NG + 1];
+    const double l0 = log(0.2), l1 = log(5.0);
+    if (w->n_modes > SIM_WING_MODES) {
+        return VPMS_E_RANGE;
+    }
+    for (unsigned m = 0; m < w->n_modes; ++m) {
+        const sim_wing_mode_t *md = &w->mode[m];
+        if (!(md->freq_hz > 0.0 && md->zeta > 0.0 && md->zeta < 1.0)) {
+            return VPMS_E_RANGE;
+        }
+        /* CDF of |H|^2 df on a log grid (trapezoid in f) */
+        cdf[0] = 0.0;
+        for (int i = 1; i <= NG; ++i) {
+            const double fa = exp(l0 + (l1 - l0) * (double)(i - 1) / NG);
+            const double fb = exp(l0 + (l1 - l0) * (double)i / NG);
+            cdf[i] = cdf[i - 1] +
+                     0.5 * (mode_gain2(fa, md->zeta) + mode_gain2(fb, md->zeta)) * (fb - fa);
+        }
+        for (unsigned j = 0; j < SIM_WING_COMP; ++j) {
+            const double target = cdf[NG] * ((double)j + rng_uniform(r)) / (double)SIM_WING_COMP;
+            int i = 1;
+            while (i < NG && cdf[i] < target) {
+                ++i;
+            }
+            const double fa = exp(l0 + (l1 - l0) * (double)(i - 1) / NG);
+            const double fb = exp(l0 + (l1 - l0) * (double)i / NG);
+            const double u = (target - cdf[i - 1]) / (cdf[i] - cdf[i - 1]);
+            const double f = md->freq_hz * (fa + u * (fb - fa));
+            const double ph = 2.0 * PI * rng_uniform(r);
+            const double sg = (rng_uniform(r) < 0.5) ? -1.0 : 1.0;
+            double al[3], ar[3];
+            for (int k = 0; k < 3; ++k) {
+                al[k] = sg * md->lin_rms_m[k] * sqrt(2.0 / (double)SIM_WING_COMP);
+                ar[k] = sg * md->rot_rms_rad[k] * sqrt(2.0 / (double)SIM_WING_COMP);
+            }
+            vpms_status_t st = vpms_traj_add_pos(tr, al, f, ph);
+            if (st == VPMS_OK) {
+                st = vpms_traj_add_rot(tr, ar, f, ph);
+            }
+            if (st != VPMS_OK) {
+                return st;
+            }
+        }
+    }
+    return VPMS_OK;
+}
+
 static int fus_has_motion(const sim_fus_vib_t *fv)
 {
     double s = 0.0;
@@ -514,6 +622,9 @@ vpms_status_t sim_scenario_init(sim_scenario_t *sc, const sim_preset_t *p, uint6
         rng_t fr;
         stream_seed(&fr, seed, STREAM_FUS);
         st = build_fus(sc, &fr);
+        if (st == VPMS_OK) {
+            st = add_wing_modes(&sc->traj[VPMS_IMU2], &fr, &p->wing);
+        }
         if (st == VPMS_OK && p->flex.freq_hz > 0.0) {
             /* extra IMU1 flex relative to the NS, fuselage axes (= base axes when rooted) */
             double amp_l[3], amp_r[3];
@@ -598,6 +709,26 @@ void sim_scenario_config(const sim_scenario_t *sc, vpms_correction_t correction,
     cfg->ns = p->ns;
 }
 
+/* Tip frame -> deflected tip: offset (0, k (n-1), 0) in tip axes, rotation
+ * about the tip's X by s (n-1), with the flight's load-factor model. */
+static vpms_status_t qs_deflect(const sim_scenario_t *sc, const vpms_traj_sample_t *tip,
+                                double t, vpms_traj_sample_t *out)
+{
+    const sim_wing_t *w = &sc->preset->wing;
+    double n1, dn1, ddn1;
+    sim_flight_load(sc->preset->flight, t, &n1, &dn1, &ddn1);
+    vpms_traj_rel_t rel;
+    memset(&rel, 0, sizeof rel);
+    rel.c[1] = w->qs_m_per_g * n1;
+    rel.dc[1] = w->qs_m_per_g * dn1;
+    rel.ddc[1] = w->qs_m_per_g * ddn1;
+    rel.eps[0] = w->qs_rad_per_g * n1;
+    vpms_m3_exp(rel.eps, rel.e);
+    rel.v[0] = w->qs_rad_per_g * dn1;
+    rel.dv[0] = w->qs_rad_per_g * ddn1;
+    return vpms_traj_compose(tip, &rel, t, out);
+}
+
 vpms_status_t sim_motion(sim_scenario_t *sc, int which, int64_t t_us,
                          const vpms_traj_sample_t **m)
 {
@@ -623,7 +754,15 @@ vpms_status_t sim_motion(sim_scenario_t *sc, int which, int64_t t_us,
         } else if (sc->fus_moving) {
             const vpms_traj_sample_t *f;
             st = sim_motion(sc, SIM_FUS, t_us, &f);
-            if (st == VPMS_OK) {
+            if (st == VPMS_OK && which == VPMS_IMU2 && sc->preset->flight != NULL &&
+                (sc->preset->wing.qs_m_per_g != 0.0 || sc->preset->wing.qs_rad_per_g != 0.0)) {
+                /* quasi-static deflection with the load factor, at the tip */
+                vpms_traj_sample_t tip;
+                st = vpms_traj_eval_child(f, &sc->traj[which], t, &tip);
+                if (st == VPMS_OK) {
+                    st = qs_deflect(sc, &tip, t, &sc->cache[which]);
+                }
+            } else if (st == VPMS_OK) {
                 st = vpms_traj_eval_child(f, &sc->traj[which], t, &sc->cache[which]);
             }
         } else {

@@ -77,6 +77,27 @@ typedef struct {
 
 #define SIM_FUS_BB_MAX 16u
 
+/** One damped wing mode driven by turbulence (in-flight preset): the
+ *  stationary response of x'' + 2 zeta w x' + w^2 x = white noise, realised as
+ *  a random-phase multisine whose frequencies are stratified draws from the
+ *  response spectrum |H(f)|^2 on [0.2, 5] f_n (equal power per component), so
+ *  the motion is closed form (exact rates and specific forces). lin/rot are
+ *  RMS per axis (same modal coordinate, so one phase per component). */
+typedef struct {
+    double freq_hz, zeta;
+    double lin_rms_m[3], rot_rms_rad[3];
+} sim_wing_mode_t;
+
+#define SIM_WING_MODES 3
+#define SIM_WING_COMP 12u   /* components per mode */
+
+typedef struct {
+    unsigned n_modes;
+    sim_wing_mode_t mode[SIM_WING_MODES];
+    double qs_m_per_g;      /**< quasi-static tip deflection (ACS Y) per (n - 1), m */
+    double qs_rad_per_g;    /**< tip slope about ACS X per (n - 1), rad (tip up: < 0) */
+} sim_wing_t;
+
 
 /**
  * A scenario preset: every figure of the simulation, with its unit. The IMU,
@@ -112,11 +133,16 @@ typedef struct {
                                      stamp = grid + jitter */
     const struct sim_flight *flight; /**< in-flight trajectory of the aircraft
                                      frame, or NULL: parked at the site */
+    sim_wing_t wing;            /**< turbulence-driven modes of IMU2 (added to
+                                     vib_imu2) and its quasi-static deflection
+                                     with the flight's load factor (n_modes 0, qs 0:
+                                     none) */
 } sim_preset_t;
 
 /** The built-in presets, "paper" first. Table documented in scenario.c. */
 extern const sim_preset_t sim_preset_paper;
 extern const sim_preset_t sim_preset_tactical;
+extern const sim_preset_t sim_preset_flight;
 
 /** Look a preset up by name. @return NULL when unknown. */
 const sim_preset_t *sim_preset_find(const char *name);
