@@ -26,6 +26,10 @@ void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3]
         st = vpms_em_measurement(&f2->model, a_ns, r_k2c, h, l1);
     }
     if (st == VPMS_OK) {
+        double lev[3], rho[3];
+        vpms_v3_add(r_k2c, r_k1c, lev);
+        vpms_m3_mul_v(a_ns, lev, rho);
+        sys_lever_noise(s, rho, l1);
         sys_dx_prior(s, f2, dx);
         st = sys_measure(s, f2, z, h, l1, dx, &gated);
     }

@@ -13,18 +13,59 @@ int sys_ns_usable(const struct vpms_sys *s, int64_t t_us)
     return s->have_ns && (double)(t_us - s->ns.t_us) * 1e-6 <= s->cfg.ns.max_age_s;
 }
 
-/* Position with the NS velocity (issue 4), attitude with the NS's own mean rate
- * over its last interval. (IMU1's rotation would carry the fuselage flex
- * between the NS and IMU1 into the NS axes, in which the DS measures: a 3-12 Hz
- * modulation that the filter would read as information on the DS bias.) */
+/* Position with the NS velocity (issue 4). Attitude (ns.attitude_carry):
+ * mode 0, the NS's own mean rate over its last interval, A0 = exp(K_w dt)
+ * A_NS(t_s) (exact for a still fuselage; the flex between the NS and IMU1
+ * stays out of the NS axes); mode 1, IMU1's attitude increment since the NS
+ * stamp, A1 = A_M1(t) A_M1(t_s)^T A_NS(t_s) (exact where IMU1 is rigid with
+ * the NS: a fuselage rotating above the NS attitude rate's Nyquist, issue
+ * 12); mode 2, exp(w log(A1 A0^T)) A0 with the measured weight w. */
 void sys_ns_at(const struct vpms_sys *s, int64_t t_us, double r_n[3], double a_ns[3][3])
 {
     double dt = (double)(t_us - s->ns.t_us) * 1e-6;
-    double phi[3], rot[3][3];
+    double phi[3], rot[3][3], a0[3][3], a1[3][3], d[3][3];
     vpms_v3_axpy(s->ns.r_ecef_m, dt, s->ns.u_ecef_mps, r_n);
+    const int mode = s->cfg.use_imu1 ? s->cfg.ns.attitude_carry : 0;
+    if (mode == 3 && s->have_mount) {
+        vpms_m3_mul(CM3(s->mech[VPMS_IMU1].a_body_to_ecef), CM3(s->d_mount), a_ns);
+        return;
+    }
+    const double w = (mode == 1 || mode == 3) ? 1.0 : ((mode == 2) ? s->carry_w : 0.0);
     vpms_v3_scale(s->ns_rate_ecef, dt, phi);
     vpms_m3_exp(phi, rot);
-    vpms_m3_mul(CM3(rot), CM3(s->ns.a_ns_to_ecef), a_ns);
+    vpms_m3_mul(CM3(rot), CM3(s->ns.a_ns_to_ecef), a0);
+    if (!(w > 0.0)) {
+        vpms_m3_copy(CM3(a0), a_ns);
+        return;
+    }
+    vpms_m3_mult(CM3(s->mech[VPMS_IMU1].a_body_to_ecef), CM3(s->a_m1_at_ns), rot);
+    vpms_m3_mul(CM3(rot), CM3(s->ns.a_ns_to_ecef), a1);
+    if (w >= 1.0) {
+        vpms_m3_copy(CM3(a1), a_ns);
+        return;
+    }
+    vpms_m3_mult(CM3(a1), CM3(a0), d);
+    vpms_m3_log(CM3(d), phi);
+    vpms_v3_scale(phi, w, phi);
+    vpms_m3_exp(phi, rot);
+    vpms_m3_mul(CM3(rot), CM3(a0), a_ns);
+}
+
+void sys_lever_noise(const struct vpms_sys *s, const double rho_ecef[3], double l1[3][3])
+{
+    double v = s->cfg.ns.att_lever_sigma_rad * s->cfg.ns.att_lever_sigma_rad;
+    if (s->cfg.use_imu1 && s->cfg.ns.attitude_carry == 2) {
+        v += s->carry_var;
+    }
+    if (!(v > 0.0)) {
+        return;
+    }
+    const double r2 = vpms_v3_dot(rho_ecef, rho_ecef);
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            l1[i][j] += v * ((i == j ? r2 : 0.0) - rho_ecef[i] * rho_ecef[j]);
+        }
+    }
 }
 
 /*
@@ -88,6 +129,9 @@ void sys_aid_ns_position(struct vpms_sys *s, const double r_n[3], const double a
         st = vpms_em_measurement(&f->model, a_ns, NULL, h, l1);
     }
     if (st == VPMS_OK) {
+        double rho[3];
+        vpms_m3_mul_v(a_ns, s->cfg.r_k1_ns_m, rho);
+        sys_lever_noise(s, rho, l1);
         sys_dx_prior(s, f, dx);
         st = sys_measure(s, f, z, h, l1, dx, &gated);
     }

@@ -75,6 +75,8 @@ void vpms_config_default(vpms_config_t *cfg)
     cfg->ns.virtual_sigma_m = 0.01;
     cfg->ns.max_age_s = 0.5;
     cfg->ns.attitude_sigma_rad = 5e-4;
+    cfg->ns.attitude_carry = 2;
+    cfg->ns.att_lever_sigma_rad = 0.0;
 }
 
 /* Finite and within [lo, hi]. */
@@ -181,5 +183,7 @@ vpms_status_t vpms_config_validate(const vpms_config_t *cfg, const char **bad_fi
     CHECK(in_range(cfg->ns.virtual_sigma_m, 1e-6, 10.0), "ns.virtual_sigma_m");
     CHECK(in_range(cfg->ns.max_age_s, 1e-3, 10.0), "ns.max_age_s");
     CHECK(in_range(cfg->ns.attitude_sigma_rad, 0.0, 0.1), "ns.attitude_sigma_rad");
+    CHECK(cfg->ns.attitude_carry >= 0 && cfg->ns.attitude_carry <= 3, "ns.attitude_carry");
+    CHECK(in_range(cfg->ns.att_lever_sigma_rad, 0.0, 0.1), "ns.att_lever_sigma_rad");
     return VPMS_OK;
 }

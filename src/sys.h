@@ -75,7 +75,18 @@ struct vpms_sys {
     vpms_hp2_t hp;
     vpms_ns_sample_t ns;                 /* latest accepted NS sample */
     double ns_rate_ecef[3];              /* NS attitude rate from its last two samples, rad/s */
-    double a_m1_at_ns[3][3];             /* IMU1 attitude when it arrived */
+    double a_m1_at_ns[3][3];             /* IMU1 attitude at the NS sample's stamp */
+    double m1_hist[VPMS_ATT_HIST][3][3]; /* IMU1 attitude of tick k at k % VPMS_ATT_HIST */
+    uint64_t m1_hist_n;                  /* ticks recorded (the last one is tick - 1) */
+    double carry_ms[2];                  /* running mean squares of the NS attitude
+                                            prediction residuals: own rate, IMU1 (rad^2) */
+    uint32_t carry_n;                    /* residuals taken (saturates) */
+    double carry_w;                      /* blend weight of the IMU1 carry (mode 2) */
+    double carry_var;                    /* residual variance of the blend (rad^2) */
+    double d_mount[3][3];                /* mode 3: smoothed IMU1 -> NS mounting, A_M1^T A_NS */
+    int have_mount;
+    double w1_prev[2][3];                /* IMU1 rate relative to ECS at the last two ticks, body1 */
+    int have_w1_prev;                    /* how many of them are held (0..2) */
     int have_ns;
     int ns_fresh;                        /* an NS sample arrived since the last epoch */
     vpms_ds_sample_t ds;                 /* DS sample of the current epoch */
@@ -131,6 +142,11 @@ void sys_ns_for_tick(struct vpms_sys *s, int64_t t_us);
  * one is counted). */
 void sys_ds_for_epoch(struct vpms_sys *s, int64_t t_us);
 
+/* Record IMU1's attitude of tick k (after its mechanisation step). */
+void sys_m1_hist_record(struct vpms_sys *s, uint64_t k);
+/* Apply a feedback rotation rot to the recorded IMU1 attitudes. */
+void sys_m1_hist_rotate(struct vpms_sys *s, const double rot[3][3]);
+
 /* ---- sys_filter.c: the Kalman epoch ---- */
 /* One Kalman epoch at tick time t: time update (when due), the NS and DS
  * aiding of this epoch with their corrections. *worst takes any failure. */
@@ -147,6 +163,9 @@ void sys_dx_prior(const struct vpms_sys *s, const filt_t *f, double dx[N_MAX]);
 int sys_ns_usable(const struct vpms_sys *s, int64_t t_us);
 /* NS position and attitude extrapolated to t, from NS data only. */
 void sys_ns_at(const struct vpms_sys *s, int64_t t_us, double r_n[3], double a_ns[3][3]);
+/* Add the carried NS attitude's uncertainty times the lever arm rho (ECS, m)
+ * to a position measurement's L1: sigma^2 [rho x][rho x]^T. */
+void sys_lever_noise(const struct vpms_sys *s, const double rho_ecef[3], double l1[3][3]);
 /* IMU1 attitude from the NS attitude (when an NS sample is fresh). */
 void sys_aid_ns_attitude(struct vpms_sys *s, vpms_status_t *worst);
 /* IMU1 position from the NS; r_k1c receives the corrected lever arm R_K1 used

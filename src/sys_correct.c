@@ -32,6 +32,17 @@ vpms_status_t sys_feedback(struct vpms_sys *s, int which, double dx[N_MAX])
         vpms_m3_exp(&dx[VPMS_EM_THETA], rot);
         vpms_m3_mul(CM3(rot), CM3(s->a_m1_at_ns), a);
         vpms_m3_copy(CM3(a), s->a_m1_at_ns);
+        sys_m1_hist_rotate(s, CM3(rot));
+        if (s->have_mount) {
+            /* keep A_M1 D (the carried NS attitude) through the correction:
+             * D <- A_new^T rot^T A_new D */
+            double t1[3][3], t2[3][3];
+            const double (*an)[3] = CM3(s->mech[VPMS_IMU1].a_body_to_ecef);
+            vpms_m3_tmul(CM3(rot), an, t1);      /* rot^T A_new */
+            vpms_m3_mul(CM3(t1), CM3(s->d_mount), t2);
+            vpms_m3_tmul(an, CM3(t2), t1);       /* A_new^T rot^T A_new D */
+            vpms_m3_copy(CM3(t1), s->d_mount);
+        }
     }
     return st;
 }

@@ -208,6 +208,82 @@ void sys_imu_sample_for_tick(struct vpms_sys *s, int which, int64_t t_us, double
     }
 }
 
+/* IMU1's attitude at the tick nearest t (clamped to the history held; the
+ * current one if none is recorded yet). */
+static void m1_at(const struct vpms_sys *s, int64_t t_us, double a[3][3])
+{
+    if (s->m1_hist_n == 0u) {
+        vpms_m3_copy(CM3(s->mech[VPMS_IMU1].a_body_to_ecef), a);
+        return;
+    }
+    const uint64_t last = s->m1_hist_n - 1u;
+    const uint64_t first = (s->m1_hist_n > VPMS_ATT_HIST) ? s->m1_hist_n - VPMS_ATT_HIST : 0u;
+    const int64_t rel = t_us - s->cfg.t0_us;
+    uint64_t k;
+    if (rel <= 0) {
+        k = 0u;
+    } else {
+        k = (uint64_t)((rel + s->period_us / 2) / s->period_us);
+    }
+    k = (k < first) ? first : ((k > last) ? last : k);
+    vpms_m3_copy(CM3(s->m1_hist[k % VPMS_ATT_HIST]), a);
+}
+
+/* Mode 2 of ns.attitude_carry: how far each way of carrying the last NS
+ * attitude missed the new one (own mean rate; IMU1's increment), running mean
+ * squares over ~CARRY_N samples, inverse-variance weight of the IMU1 carry and
+ * the blend's residual variance (mean over an interval: half the end value). */
+#define CARRY_N 50u
+static void carry_residuals(struct vpms_sys *s, const vpms_ns_sample_t *nx)
+{
+    const double dt = (double)(nx->t_us - s->ns.t_us) * 1e-6;
+    double phi[3], rot[3][3], p1[3][3], p2[3][3], m1[3][3], d[3][3], r[3];
+    vpms_v3_scale(s->ns_rate_ecef, dt, phi);
+    vpms_m3_exp(phi, rot);
+    vpms_m3_mul(CM3(rot), CM3(s->ns.a_ns_to_ecef), p1);
+    m1_at(s, nx->t_us, m1);
+    vpms_m3_mult(CM3(m1), CM3(s->a_m1_at_ns), rot);
+    vpms_m3_mul(CM3(rot), CM3(s->ns.a_ns_to_ecef), p2);
+    if (s->carry_n < CARRY_N) {
+        s->carry_n++;
+    }
+    const double g = 1.0 / (double)s->carry_n;
+    vpms_m3_mult(CM3(nx->a_ns_to_ecef), CM3(p1), d);
+    vpms_m3_log(CM3(d), r);
+    s->carry_ms[0] += g * (vpms_v3_dot(r, r) - s->carry_ms[0]);
+    vpms_m3_mult(CM3(nx->a_ns_to_ecef), CM3(p2), d);
+    vpms_m3_log(CM3(d), r);
+    s->carry_ms[1] += g * (vpms_v3_dot(r, r) - s->carry_ms[1]);
+    const double v1 = s->carry_ms[0], v2 = s->carry_ms[1];
+    s->carry_w = (v1 + v2 > 0.0) ? v1 / (v1 + v2) : 0.0;
+    const double w = s->carry_w;
+    /* per axis (the squares are over 3 axes) */
+    s->carry_var = 0.5 * ((1.0 - w) * (1.0 - w) * v1 + w * w * v2) / 3.0;
+}
+
+/* Mode 3 of ns.attitude_carry: the IMU1 -> NS mounting D = A_M1^T A_NS at
+ * the NS stamp, low-passed on SO(3) with time constant MOUNT_TAU_S (so the
+ * flex about its mean, not its value at the last stamp, is what remains). */
+#define MOUNT_TAU_S 1.0
+static void mount_update(struct vpms_sys *s, double dt_ns)
+{
+    double d[3][3], e[3][3], phi[3], rot[3][3];
+    vpms_m3_tmul(CM3(s->a_m1_at_ns), CM3(s->ns.a_ns_to_ecef), d);
+    if (!s->have_mount) {
+        vpms_m3_copy(CM3(d), s->d_mount);
+        s->have_mount = 1;
+        return;
+    }
+    double g = dt_ns / MOUNT_TAU_S;
+    g = (g > 1.0) ? 1.0 : ((g < 0.0) ? 0.0 : g);
+    vpms_m3_tmul(CM3(s->d_mount), CM3(d), e);
+    vpms_m3_log(CM3(e), phi);
+    vpms_v3_scale(phi, g, phi);
+    vpms_m3_exp(phi, rot);
+    vpms_m3_mul(CM3(s->d_mount), CM3(rot), e);
+    vpms_m3_copy(CM3(e), s->d_mount);
+}
+
 void sys_ns_for_tick(struct vpms_sys *s, int64_t t_us)
 {
     /* Take every NS sample due by now; the latest is the one used. */
@@ -218,6 +294,9 @@ void sys_ns_for_tick(struct vpms_sys *s, int64_t t_us)
             break;
         }
         const vpms_ns_sample_t *nx = &s->ns_q[r->head];
+        if (s->have_ns && s->cfg.use_imu1 && s->cfg.ns.attitude_carry == 2 && nx->t_us > s->ns.t_us) {
+            carry_residuals(s, nx);
+        }
         if (s->have_ns) {
             /* Mean rotation rate of the NS axes over the last NS interval (ECS):
              * exp(K_w dt) = A_new A_old^T. */
@@ -226,14 +305,32 @@ void sys_ns_for_tick(struct vpms_sys *s, int64_t t_us)
             vpms_m3_log(CM3(d), s->ns_rate_ecef);
             vpms_v3_scale(s->ns_rate_ecef, 1e6 / (double)(nx->t_us - s->ns.t_us), s->ns_rate_ecef);
         }
+        const double dt_ns = s->have_ns ? (double)(nx->t_us - s->ns.t_us) * 1e-6 : 0.0;
         s->ns = *nx;
         ring_pop(r);
         s->have_ns = 1;
         s->ns_fresh = 1;
         s->health[VPMS_SENSOR_NS].accepted++;
         if (s->cfg.use_imu1) {
-            vpms_m3_copy(CM3(s->mech[VPMS_IMU1].a_body_to_ecef), s->a_m1_at_ns);
+            m1_at(s, s->ns.t_us, s->a_m1_at_ns);
+            mount_update(s, dt_ns);
         }
+    }
+}
+
+void sys_m1_hist_record(struct vpms_sys *s, uint64_t k)
+{
+    vpms_m3_copy(CM3(s->mech[VPMS_IMU1].a_body_to_ecef), s->m1_hist[k % VPMS_ATT_HIST]);
+    s->m1_hist_n = k + 1u;
+}
+
+void sys_m1_hist_rotate(struct vpms_sys *s, const double rot[3][3])
+{
+    const uint64_t n = s->m1_hist_n < VPMS_ATT_HIST ? s->m1_hist_n : VPMS_ATT_HIST;
+    for (uint64_t i = 0; i < n; ++i) {
+        double a[3][3];
+        vpms_m3_mul(rot, CM3(s->m1_hist[i]), a);
+        vpms_m3_copy(CM3(a), s->m1_hist[i]);
     }
 }
 

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "sys.h"
+#include "vpms/geodesy.h"
 
 /* Covariance block P[idx][idx] from U-D without forming P (telemetry):
  * P_block = sum_k D_k u_k u_k^T with u_k = (U(idx_a, k))_a, U_kk = 1 and
@@ -241,6 +242,59 @@ static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_
     }
 }
 
+/* IMU1's rate relative to ECS (body1) and its backward difference over one
+ * tick (the airframe-relative outputs, issue 12); kept every tick. */
+static void base_rate(struct vpms_sys *s, const nav_t *b, int have_base, double w[3], double dw[3])
+{
+    double ue[3], ub[3];
+    vpms_geo_earth_rate_ecef(ue);
+    vpms_m3_tmul_v(CM3(b->a), ue, ub);
+    if (s->cfg.use_imu1) {
+        vpms_v3_sub(s->mech[VPMS_IMU1].omega_body, ub, w);
+    } else {
+        vpms_m3_tmul_v(CM3(b->a), s->ns_rate_ecef, w);
+    }
+    const double rate = (double)s->cfg.imu_rate_hz;
+    /* second-order backward difference (the lag of a first-order one costs
+     * w'' dt / 2: 0.2 m/s^2 at the tip for the paper preset's 12 Hz flex) */
+    if (s->have_w1_prev >= 2 && have_base) {
+        for (int i = 0; i < 3; ++i) {
+            dw[i] = (3.0 * w[i] - 4.0 * s->w1_prev[0][i] + s->w1_prev[1][i]) * 0.5 * rate;
+        }
+    } else {
+        vpms_v3_zero(dw);
+    }
+    vpms_v3_copy(s->w1_prev[0], s->w1_prev[1]);
+    vpms_v3_copy(w, s->w1_prev[0]);
+    s->have_w1_prev = have_base ? (s->have_w1_prev < 2 ? s->have_w1_prev + 1 : 2) : 0;
+}
+
+/* vel_rel, acc_rel and their sigmas (vpms_output_t) from eq. 8.2's outputs. */
+static void rel_outputs(const struct vpms_sys *s, const double w[3], const double dw[3],
+                        vpms_output_t *out)
+{
+    double x[3], y[3], z[3], q[3];
+    const double *d = out->disp_body1_m, *v = out->vel_body1_mps;
+    vpms_v3_cross(w, d, x);
+    vpms_v3_cross(dw, d, y);
+    vpms_v3_cross(w, v, z);
+    vpms_v3_cross(w, x, q);
+    const double rate = (double)s->cfg.imu_rate_hz;
+    /* per-sample gyro white noise; the difference (3, -4, 1)/2 scales its
+     * variance by 6.5 */
+    const double sw = s->cfg.use_imu1 ? s->cfg.imu[VPMS_IMU1].gyro_arw_rad_s_rthz * sqrt(rate) : 0.0;
+    const double d2 = vpms_v3_dot(d, d);
+    for (int i = 0; i < 3; ++i) {
+        out->vel_rel_body1_mps[i] = v[i] - x[i];
+        out->acc_rel_body1_mps2[i] = out->acc_body1_mps2[i] - y[i] - 2.0 * z[i] + q[i];
+        const double perp = d2 - d[i] * d[i]; /* |e_i x d|^2 */
+        out->vel_rel_sigma_mps[i] =
+            sqrt(out->vel_sigma_mps[i] * out->vel_sigma_mps[i] + perp * sw * sw);
+        out->acc_rel_sigma_mps2[i] = sqrt(out->acc_sigma_mps2[i] * out->acc_sigma_mps2[i] +
+                                          perp * 6.5 * sw * sw * rate * rate);
+    }
+}
+
 void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out)
 {
     nav_t b, t;
@@ -266,6 +320,8 @@ void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms
         vpms_v3_zero(disp);
         vpms_v3_zero(dyn);
     }
+    double w1[3], dw1[3];
+    base_rate(s, &b, have_base, w1, dw1);
     if (out == NULL) {
         return;
     }
@@ -285,6 +341,7 @@ void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms
         out->vel_sigma_mps[i] = sqrt(s->dispvel_cov[3 + i][3 + i]);
         out->acc_sigma_mps2[i] = sqrt(s->acc_var[i]);
     }
+    rel_outputs(s, w1, dw1, out);
     memcpy(out->filter, s->report, sizeof out->filter);
     memcpy(out->health, s->health, sizeof out->health);
 }

@@ -42,6 +42,9 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out)
             (void)vpms_em_accum_add(&fl->acc, CM3(m->a_body_to_ecef), m->omega_body, m->n_body, m->r_ecef);
         }
     }
+    if (s->cfg.use_imu1) {
+        sys_m1_hist_record(s, k);
+    }
     sys_ns_for_tick(s, t_us);
 
     int updated = 0;

@@ -49,6 +49,8 @@ static void usage(FILE *f)
             "                [--ns-rate HZ] [--ns-pos-rate HZ] [--ns-latency-ms MS]\n"
             "                [--ns-jitter-us US]  NS sample (attitude) rate, position fix\n"
             "                     rate, delivery latency, time-stamp error sigma\n"
+            "                [--ns-carry ns|imu1|blend|mount] [--att-lever RAD]  filter: NS attitude carried\n"
+            "                     by its own rate or by IMU1; its sigma times the lever arms\n"
             "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
 }
 
@@ -112,6 +114,12 @@ static void print_table(const sim_run_config_t *rc, const sim_run_result_t *r)
            r->vel_rms_mps[1], r->vel_rms_mps[2]);
     printf("%-34s %11.5f %11.5f %11.5f   -\n", "acceleration (m/s^2)", r->acc_rms_mps2[0],
            r->acc_rms_mps2[1], r->acc_rms_mps2[2]);
+    printf("%-34s %11.5f %11.5f %11.5f\n", "airframe-relative velocity (m/s)", r->vel_rel_rms_mps[0],
+           r->vel_rel_rms_mps[1], r->vel_rel_rms_mps[2]);
+    printf("%-34s %11.5f %11.5f %11.5f\n", "airframe-relative accel. (m/s^2)", r->acc_rel_rms_mps2[0],
+           r->acc_rel_rms_mps2[1], r->acc_rel_rms_mps2[2]);
+    printf("%-34s %11.5f %11.5f %11.5f\n", "  |eq. 8.2 - relative| vel, truth", r->vel_rel_gap_rms_mps[0],
+           r->vel_rel_gap_rms_mps[1], r->vel_rel_gap_rms_mps[2]);
     printf("%-34s %11.6f %11.6f %11.6f   0.0003-0.0004 (vertical)\n",
            "acc bias error, IMU2 (m/s^2)", r->acc_bias_err_mps2[1][0], r->acc_bias_err_mps2[1][1],
            r->acc_bias_err_mps2[1][2]);
@@ -274,6 +282,15 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--ns-latency-ms") == 0 && cli_parse_double(v, &d) && d >= 0.0 &&
                    d <= 400.0) {
             custom(&rc)->ns_latency_us = (int64_t)llround(d * 1000.0);
+        } else if (strcmp(a, "--ns-carry") == 0 &&
+                   (strcmp(v, "ns") == 0 || strcmp(v, "imu1") == 0 || strcmp(v, "blend") == 0 ||
+                    strcmp(v, "mount") == 0)) {
+            custom(&rc)->ns.attitude_carry = strcmp(v, "ns") == 0     ? 0
+                                             : strcmp(v, "imu1") == 0 ? 1
+                                             : strcmp(v, "blend") == 0 ? 2
+                                                                       : 3;
+        } else if (strcmp(a, "--att-lever") == 0 && cli_parse_double(v, &d) && d >= 0.0 && d <= 0.1) {
+            custom(&rc)->ns.att_lever_sigma_rad = d;
         } else if (strcmp(a, "--ns-jitter-us") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
             custom(&rc)->ns_jitter_us = d;
         } else {

@@ -44,6 +44,16 @@ extern "C" {
 #error "VPMS_QUEUE_LEN must be in 4..1024"
 #endif
 
+/** Ticks of IMU1 attitude history kept to carry the NS attitude from an NS
+ *  sample's time stamp (ns.attitude_carry_imu1): NS latency up to
+ *  VPMS_ATT_HIST - 1 ticks is carried exactly (older stamps use the oldest). */
+#ifndef VPMS_ATT_HIST
+#define VPMS_ATT_HIST 64
+#endif
+#if VPMS_ATT_HIST < 2 || VPMS_ATT_HIST > 4096
+#error "VPMS_ATT_HIST must be in 2..4096"
+#endif
+
 enum { VPMS_IMU1 = 0, VPMS_IMU2 = 1, VPMS_N_IMU = 2 };
 
 /** Sensor ids for health counters. */
@@ -144,6 +154,24 @@ typedef struct {
      *  paper: parked, IMU1's heading is unobservable from positions, and eq. 8.2
      *  projects the 8.5 m wing vector with it. 0 disables the measurement. */
     double attitude_sigma_rad;
+    /** How the NS attitude is carried between NS samples (and from an NS
+     *  sample's time stamp to the tick it is used at):
+     *  0 = with the NS's own mean rate over its last interval (exact for a
+     *      still fuselage; wrong by the aliased rotation when the fuselage
+     *      rotates above the NS attitude rate's Nyquist);
+     *  1 = with IMU1's attitude increment since the stamp (exact where IMU1 is
+     *      rigid with the NS; the NS-IMU1 flex since the stamp enters);
+     *  2 = both, blended on SO(3) with weights from how well each predicted
+     *      the next NS sample (running mean squares of both prediction
+     *      residuals, inverse-variance weights); the blend's residual variance
+     *      times the lever arm also enters the position measurements' L1.
+     *  Modes 1, 2 need use_imu1 (without IMU1: 0). Default 2. */
+    int attitude_carry;
+    /** Fixed 1-sigma (rad, per axis) of the carried NS attitude in the position
+     *  measurements, times the lever arm (R_K1, R_K1 + R_K2), added to their
+     *  L1 as sigma^2 [rho x][rho x]^T (besides mode 2's measured part).
+     *  0 = none (default). */
+    double att_lever_sigma_rad;
 } vpms_ns_spec_t;
 
 /** Initial navigation uncertainty of each IMU (eqs. 7.7, 7.8). */
@@ -230,6 +258,17 @@ typedef struct {
     double vel_sigma_mps[3];
     double acc_sigma_mps2[3];
     double dispvel_cov[6][6];    /**< covariance of (disp, vel), body1 */
+    /* Beyond the paper (issue 12): the motion of the tip as seen from the
+     * airframe, i.e. the derivatives of disp_body1_m in IMU1's rotating axes
+     * (w1 = IMU1's rate relative to ECS, body1; w1' its backward difference
+     * over one tick): vel_rel = vel_body1 - w1 x disp,
+     * acc_rel = acc_body1 - w1' x disp - 2 w1 x vel_body1 + w1 x (w1 x disp).
+     * Eq. 8.2's vel/acc are ECS derivatives seen in IMU1 axes; they differ
+     * from these whenever the fuselage rotates (vibration, a turn). */
+    double vel_rel_body1_mps[3];
+    double acc_rel_body1_mps2[3];
+    double vel_rel_sigma_mps[3];  /**< vel_sigma with the gyro white noise x |disp| */
+    double acc_rel_sigma_mps2[3]; /**< acc_sigma with the differenced gyro noise x |disp| */
     vpms_filter_report_t filter[VPMS_N_IMU];
     vpms_sensor_health_t health[VPMS_N_SENSORS];
 } vpms_output_t;
@@ -237,10 +276,11 @@ typedef struct {
 /* ---- the system ----------------------------------------------------------- */
 
 /** Bytes vpms_t reserves for the private system state: the filters, the
- *  mechanisations and scratch (~50 KB) plus the sample queues (272 B per slot).
+ *  mechanisations and scratch (~50 KB) plus the sample queues (272 B per slot)
+ *  and IMU1's attitude history (72 B per tick, VPMS_ATT_HIST).
  *  src/sys_init.c checks at compile time that the private state fits and that the
  *  reserve is not more than 4 KiB too large. */
-#define VPMS_SYSTEM_BYTES (52224u + 272u * (unsigned)VPMS_QUEUE_LEN)
+#define VPMS_SYSTEM_BYTES (52224u + 272u * (unsigned)VPMS_QUEUE_LEN + 72u * (unsigned)VPMS_ATT_HIST)
 
 /** Opaque, caller-allocated system state (FreeRTOS StaticTask_t style). */
 typedef struct {

@@ -75,7 +75,10 @@ static void csv_header(const sim_run_config_t *rc)
                 "disp_sigma_x_m,disp_sigma_y_m,disp_sigma_z_m,"
                 "vel_sigma_x_mps,vel_sigma_y_mps,vel_sigma_z_mps,"
                 "acc_sigma_x_mps2,acc_sigma_y_mps2,acc_sigma_z_mps2,"
-                "disp_true_x_m,disp_true_y_m,disp_true_z_m,nees\n");
+                "disp_true_x_m,disp_true_y_m,disp_true_z_m,nees,"
+                "vel_rel_err_x_mps,vel_rel_err_y_mps,vel_rel_err_z_mps,"
+                "acc_rel_err_x_mps2,acc_rel_err_y_mps2,acc_rel_err_z_mps2,"
+                "vel_rel_true_x_mps,vel_rel_true_y_mps,vel_rel_true_z_mps\n");
     }
     if (rc->estimates_csv != NULL) {
         fprintf(rc->estimates_csv, "t_s");
@@ -139,6 +142,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         /* per-run accumulators */
         double s_disp[3] = {0}, s_dyn[3] = {0}, s_vel[3] = {0}, s_acc[3] = {0};
         double s_dsig[3] = {0}, s_vsig[3] = {0};
+        double s_vrel[3] = {0}, s_arel[3] = {0}, s_gap[3] = {0};
         long n_win = 0;
         double g_disp[SIM_MAX_GROWTH][3], g_dyn[SIM_MAX_GROWTH][3], g_vel[SIM_MAX_GROWTH][3];
         long g_n[SIM_MAX_GROWTH];
@@ -194,11 +198,13 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             if (k % (int64_t)p->filter_divisor != 0) {
                 continue;
             }
-            double ed[3], ey[3], ev[3], ea[3];
+            double ed[3], ey[3], ev[3], ea[3], evr[3], ear[3];
             vpms_v3_sub(out.disp_body1_m, tr.disp_body1_m, ed);
             vpms_v3_sub(out.dyn_disp_body1_m, tr.dyn_disp_body1_m, ey);
             vpms_v3_sub(out.vel_body1_mps, tr.vel_body1_mps, ev);
             vpms_v3_sub(out.acc_body1_mps2, tr.acc_body1_mps2, ea);
+            vpms_v3_sub(out.vel_rel_body1_mps, tr.vel_rel_body1_mps, evr);
+            vpms_v3_sub(out.acc_rel_body1_mps2, tr.acc_rel_body1_mps2, ear);
             const double e6[6] = {ed[0], ed[1], ed[2], ev[0], ev[1], ev[2]};
             double nees = NAN;
             const int nees_ok = sim_nees6(e6, out.dispvel_cov, &nees);
@@ -213,7 +219,11 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
                 csv_v3(f, out.vel_sigma_mps, 1.0);
                 csv_v3(f, out.acc_sigma_mps2, 1.0);
                 csv_v3(f, tr.disp_body1_m, 1.0);
-                fprintf(f, ",%.9g\n", nees_ok ? nees : -1.0);
+                fprintf(f, ",%.9g", nees_ok ? nees : -1.0);
+                csv_v3(f, evr, 1.0);
+                csv_v3(f, ear, 1.0);
+                csv_v3(f, tr.vel_rel_body1_mps, 1.0);
+                fprintf(f, "\n");
             }
             if (t_s > win_start_s + 1e-9) {
                 for (int i = 0; i < 3; ++i) {
@@ -222,6 +232,10 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
                     s_vel[i] += ev[i] * ev[i];
                     s_acc[i] += ea[i] * ea[i];
                     s_dsig[i] += out.disp_sigma_m[i];
+                    s_vrel[i] += evr[i] * evr[i];
+                    s_arel[i] += ear[i] * ear[i];
+                    const double gp = tr.vel_body1_mps[i] - tr.vel_rel_body1_mps[i];
+                    s_gap[i] += gp * gp;
                     s_vsig[i] += out.vel_sigma_mps[i];
                 }
                 ++n_win;
@@ -251,6 +265,9 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             res->dyn_disp_rms_m[i] += sqrt(s_dyn[i] / nw);
             res->vel_rms_mps[i] += sqrt(s_vel[i] / nw);
             res->acc_rms_mps2[i] += sqrt(s_acc[i] / nw);
+            res->vel_rel_rms_mps[i] += sqrt(s_vrel[i] / nw);
+            res->acc_rel_rms_mps2[i] += sqrt(s_arel[i] / nw);
+            res->vel_rel_gap_rms_mps[i] += sqrt(s_gap[i] / nw);
             res->disp_sigma_m[i] += s_dsig[i] / nw;
             res->vel_sigma_mps[i] += s_vsig[i] / nw;
         }
@@ -295,6 +312,9 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         res->dyn_disp_rms_m[i] /= nr;
         res->vel_rms_mps[i] /= nr;
         res->acc_rms_mps2[i] /= nr;
+        res->vel_rel_rms_mps[i] /= nr;
+        res->acc_rel_rms_mps2[i] /= nr;
+        res->vel_rel_gap_rms_mps[i] /= nr;
         res->disp_sigma_m[i] /= nr;
         res->vel_sigma_mps[i] /= nr;
         res->ds_floor_m[i] /= nr;
@@ -336,6 +356,9 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
     json_v3(f, "dyn_disp_rms_m", r->dyn_disp_rms_m, 0);
     json_v3(f, "vel_rms_mps", r->vel_rms_mps, 0);
     json_v3(f, "acc_rms_mps2", r->acc_rms_mps2, 0);
+    json_v3(f, "vel_rel_rms_mps", r->vel_rel_rms_mps, 0);
+    json_v3(f, "acc_rel_rms_mps2", r->acc_rel_rms_mps2, 0);
+    json_v3(f, "vel_rel_gap_rms_mps", r->vel_rel_gap_rms_mps, 0);
     json_v3(f, "disp_sigma_m", r->disp_sigma_m, 0);
     json_v3(f, "vel_sigma_mps", r->vel_sigma_mps, 0);
     json_v3(f, "ds_floor_m", r->ds_floor_m, 0);
