@@ -66,6 +66,18 @@ static vpms_status_t apply_late(struct vpms_sys *s, int which, uint64_t k)
     return st;
 }
 
+/* IMU1's recorded attitudes take its correction; the carried NS attitude
+ * A_M1 D (ns.attitude_carry mode 3) is kept through it: D <- A_new^T (A_old D). */
+static void imu1_corrected(struct vpms_sys *s, const double a_old[3][3])
+{
+    sys_m1_hist_rotate(s, CM3(s->ep.rot[VPMS_IMU1]));
+    if (s->have_mount) {
+        double p[3][3];
+        vpms_m3_mul(a_old, CM3(s->d_mount), p);
+        vpms_m3_tmul(CM3(s->mech[VPMS_IMU1].a_body_to_ecef), CM3(p), s->d_mount);
+    }
+}
+
 void sys_epoch_apply(struct vpms_sys *s, uint64_t k, int exact, vpms_status_t *worst)
 {
     sys_epoch_t *ep = &s->ep;
@@ -76,6 +88,8 @@ void sys_epoch_apply(struct vpms_sys *s, uint64_t k, int exact, vpms_status_t *w
         if (!sys_has_imu(s, i)) {
             continue;
         }
+        double a_old[3][3];
+        vpms_m3_copy(CM3(s->mech[i].a_body_to_ecef), a_old);
         if (exact) {
             s->mech[i] = ep->mech[i];
         } else if (ep->corrected[i]) {
@@ -84,6 +98,9 @@ void sys_epoch_apply(struct vpms_sys *s, uint64_t k, int exact, vpms_status_t *w
                 s->filt[i].bad = 1; /* as a failed feedback: the filter stops */
                 *worst = st;
             }
+        }
+        if (i == VPMS_IMU1 && ep->corrected[i]) {
+            imu1_corrected(s, CM3(a_old));
         }
         s->est_rt[i] = s->filt[i].est;
         s->bad_rt[i] = s->filt[i].bad;
