@@ -28,6 +28,9 @@ typedef enum {
     VPMS_E_FULL,          /**< a queue or buffer is full; the item was not stored */
     VPMS_E_EMPTY,         /**< nothing to read */
     VPMS_E_FORMAT,        /**< a message or frame is malformed (length, checksum, counter) */
+    VPMS_E_ABI,           /**< the caller was compiled against another vpms version or other
+                               build options (VPMS_QUEUE_LEN, VPMS_UD_MAX_*) than the library:
+                               sizeof(vpms_t) or the version tag differ (vpms_init) */
     VPMS_STATUS_COUNT     /**< number of codes; not a status */
 } vpms_status_t;
 

@@ -26,11 +26,13 @@
 #ifndef VPMS_VPMS_H
 #define VPMS_VPMS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "vpms/status.h"
 #include "vpms/states.h"
 #include "vpms/opt.h"
+#include "vpms/version.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -43,6 +45,11 @@ extern "C" {
 #if VPMS_QUEUE_LEN < 4 || VPMS_QUEUE_LEN > 1024
 #error "VPMS_QUEUE_LEN must be in 4..1024"
 #endif
+
+/** The caller's ABI tag (version.h): the options these headers were compiled with. */
+#define VPMS_ABI_TAG                                                                  \
+    VPMS_ABI_TAG_OF(VPMS_VERSION_MAJOR, VPMS_VERSION_MINOR, VPMS_QUEUE_LEN, VPMS_UD_MAX_N, \
+                    VPMS_UD_MAX_Q, VPMS_UD_MAX_M)
 
 enum { VPMS_IMU1 = 0, VPMS_IMU2 = 1, VPMS_N_IMU = 2 };
 
@@ -261,6 +268,16 @@ typedef struct {
  */
 vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg,
                         const vpms_nav_init_t *init1, const vpms_nav_init_t *init2);
+
+/**
+ * vpms_init with the caller's ABI check (what the vpms_init macro calls):
+ * abi_tag and sys_size must be the library's VPMS_ABI_TAG and sizeof(vpms_t).
+ * Checked first, before any pointer is looked at.
+ * @return VPMS_E_ABI on a mismatch (nothing written, not even inside *sys);
+ *         else as vpms_init.
+ */
+vpms_status_t vpms_init_abi(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
+                            const vpms_nav_init_t *init2, uint64_t abi_tag, size_t sys_size);
 
 /**
  * Queue a sample. Samples of one sensor must come in increasing time order.

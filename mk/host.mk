@@ -1,0 +1,36 @@
+# ---- Install, pkg-config, version (issue 13) -----------------------------------
+#   make install PREFIX=/usr/local DESTDIR=   headers, libvpms.a, vpms.pc, host
+#                 tools (bin/), LCM types and the DBC (share/vpms/)
+#   make uninstall PREFIX=... DESTDIR=...
+# vpms.pc carries the build options (-DVPMS_QUEUE_LEN=... from CPPFLAGS):
+# compile applications with `pkg-config --cflags --libs vpms`.
+PREFIX  ?= /usr/local
+DESTDIR ?=
+INSTALL ?= install
+HOST_PC := $(BUILD)/vpms.pc
+HOST_BIN_TOOLS = $(sort $(TOOLS) $(LCM_PROGS) $(CAN_TOOLS) $(HOST_TOOLS))
+HOST_SCRIPTS = tools/plot_lcm.py $(HOST_PY_TOOLS)
+
+.PHONY: install uninstall $(HOST_PC)
+$(HOST_PC): tools/gen-pc.sh
+	@mkdir -p $(@D)
+	sh tools/gen-pc.sh "$(PREFIX)" "$(CC)" "$(filter -D% -U%,$(CPPFLAGS) $(CFLAGS))" > $@.tmp && mv $@.tmp $@
+
+install: $(LIB) $(HOST_BIN_TOOLS) $(HOST_PC)
+	$(INSTALL) -d $(DESTDIR)$(PREFIX)/include/vpms $(DESTDIR)$(PREFIX)/lib/pkgconfig \
+	  $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/vpms/lcm
+	$(INSTALL) -m 644 $(HDRS) $(DESTDIR)$(PREFIX)/include/vpms/
+	$(INSTALL) -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/
+	$(INSTALL) -m 644 $(HOST_PC) $(DESTDIR)$(PREFIX)/lib/pkgconfig/vpms.pc
+	$(INSTALL) -m 755 $(HOST_BIN_TOOLS) $(DESTDIR)$(PREFIX)/bin/
+	$(INSTALL) -m 755 $(HOST_SCRIPTS) $(DESTDIR)$(PREFIX)/bin/
+	$(INSTALL) -m 644 $(LCM_TYPES) $(DESTDIR)$(PREFIX)/share/vpms/lcm/
+	$(INSTALL) -m 644 port/socketcan/vpms.dbc tools/requirements-plot.txt $(DESTDIR)$(PREFIX)/share/vpms/
+
+uninstall:
+	rm -f $(addprefix $(DESTDIR)$(PREFIX)/include/vpms/,$(notdir $(HDRS)))
+	rm -f $(DESTDIR)$(PREFIX)/lib/libvpms.a $(DESTDIR)$(PREFIX)/lib/pkgconfig/vpms.pc
+	rm -f $(addprefix $(DESTDIR)$(PREFIX)/bin/,$(notdir $(HOST_BIN_TOOLS) $(HOST_SCRIPTS)))
+	rm -rf $(DESTDIR)$(PREFIX)/share/vpms
+	-rmdir $(DESTDIR)$(PREFIX)/include/vpms 2>/dev/null
+
