@@ -1,42 +1,42 @@
-/* Configuration defaults (the paper's section 8 figures) and validation. */
+/* Configuration defaults, ranges and validation: all from the one table of
+ * include/vpms/config_table.h (the paper's section 8 figures).
+ *
+ * Notes on the defaults. Paper, section 8: systematic errors and the sigma of
+ * the random components "of the order of 0.3 deg/h, 0.001 m/s^2". Read here as:
+ * bias sigma as stated; white noise of that per-sample sigma at a 1000 Hz IMU
+ * rate (density = sigma / sqrt(1000 Hz)). The paper names first-order Markov
+ * components but gives no figures: 10 % of the systematic sigma with a 300 s
+ * correlation time (a Markov part as large as the bias would make the two
+ * inseparable within the paper's 300 s). Scale and misalignment are not given
+ * either: 100 ppm and 0.1 mrad, typical of a calibrated MEMS unit, except the
+ * accelerometer scale, 10 ppm: parked, the vertical accelerometer reads g, so
+ * its bias and g times its scale error are observed as one sum, and the
+ * paper's 3e-4 m/s^2 vertical bias estimate needs g * scale << 3e-4. Sensor
+ * ranges: +-2000 deg/s and 16 g, common MEMS figures, and below 90 % of the
+ * mechanisation's limits so that corrections never push an accepted sample
+ * past them (sys_step.c). Initial alignment errors: the paper's. DS: the paper's 0.02 m
+ * systematic and random (per sample at 100 Hz). */
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
-#include "vpms/mech.h"
+#include "vpms/config_table.h"
 #include "vpms/vpms.h"
 
-#define DEG (3.14159265358979323846 / 180.0)
-#define DEG_PER_H (DEG / 3600.0)
+#define ROW(sec, key, member, type, unit, def, lo, hi, doc) \
+    {sec, key, #member, offsetof(vpms_config_t, member), \
+     sizeof(((vpms_config_t *)0)->member), VPMS_CFG_##type, unit, (double)(def), lo, hi, doc},
+static const vpms_config_field_t rows[] = {VPMS_CONFIG_TABLE(ROW)};
+#undef ROW
+#define N_ROWS (sizeof rows / sizeof rows[0])
 
-static void imu_spec_default(vpms_imu_spec_t *s)
+const vpms_config_field_t *vpms_config_fields(size_t *n)
 {
-    /* Paper, section 8: systematic errors and the sigma of the random components
-     * "of the order of 0.3 deg/h, 0.001 m/s^2". Read here as: bias sigma as stated;
-     * white noise of that per-sample sigma at the 1000 Hz IMU rate (density =
-     * sigma / sqrt(1000 Hz)). The paper names first-order Markov components but
-     * gives no figures: 10 % of the systematic sigma with a 300 s correlation
-     * time (a Markov part as large as the bias would make the two inseparable
-     * within the paper's 300 s). Scale and misalignment are not given either:
-     * 100 ppm and 0.1 mrad, typical of a calibrated MEMS unit, except the
-     * accelerometer scale, 10 ppm: parked, the vertical accelerometer reads g,
-     * so its bias and g times its scale error are observed as one sum, and the
-     * paper's 3e-4 m/s^2 vertical bias estimate needs g * scale << 3e-4. */
-    const double rate_hz = (double)VPMS_DEFAULT_IMU_RATE_HZ;
-    s->gyro_bias_sigma_rad_s = 0.3 * DEG_PER_H;
-    s->gyro_arw_rad_s_rthz = 0.3 * DEG_PER_H / sqrt(rate_hz);
-    s->gyro_markov_sigma_rad_s = 0.03 * DEG_PER_H;
-    s->gyro_markov_tau_s = 300.0;
-    s->gyro_scale_sigma = 1e-4;
-    s->gyro_mis_sigma_rad = 1e-4;
-    s->acc_bias_sigma_mps2 = 1e-3;
-    s->acc_vrw_mps2_rthz = 1e-3 / sqrt(rate_hz);
-    s->acc_markov_sigma_mps2 = 1e-4;
-    s->acc_markov_tau_s = 300.0;
-    s->acc_scale_sigma = 1e-5;
-    s->acc_mis_sigma_rad = 1e-4;
-    s->max_rate_rad_s = 2000.0 * DEG;   /* +-2000 deg/s, a common MEMS range */
-    s->max_specific_force_mps2 = 16.0 * 9.80665;
+    if (n != NULL) {
+        *n = N_ROWS;
+    }
+    return rows;
 }
 
 void vpms_config_default(vpms_config_t *cfg)
@@ -44,142 +44,149 @@ void vpms_config_default(vpms_config_t *cfg)
     if (cfg == NULL) {
         return;
     }
-    cfg->t0_us = 0;
-    cfg->imu_rate_hz = VPMS_DEFAULT_IMU_RATE_HZ;
-    cfg->filter_divisor = 10;
-    cfg->ds_rate_hz = 100;
-    cfg->ns_rate_hz = 10;
-    cfg->phi_order = 3;
-    cfg->correction = VPMS_CLOSED_LOOP;
-    cfg->use_imu1 = 1;
-    cfg->r_k1_ns_m[0] = 0.0;
-    cfg->r_k1_ns_m[1] = 0.0;
-    cfg->r_k1_ns_m[2] = 1.1;           /* paper: NS to IMU1 is 1.1 m */
-    cfg->gate_nis = 25.0;
-    cfg->hp_corner_hz = 0.1;
-    for (int i = 0; i < VPMS_N_IMU; ++i) {
-        imu_spec_default(&cfg->imu[i]);
-        cfg->init[i].theta_sigma_rad = 1e-2;   /* paper: initial alignment errors */
-        cfg->init[i].du_sigma_mps = 0.05;
-        cfg->init[i].dr_sigma_m = 10.0;
+#define SET_DEFAULT(sec, key, member, type, unit, def, lo, hi, doc) cfg->member = (def);
+    VPMS_CONFIG_TABLE(SET_DEFAULT)
+#undef SET_DEFAULT
+}
+
+vpms_status_t vpms_config_get(const vpms_config_t *cfg, const vpms_config_field_t *row, double *value)
+{
+    if (cfg == NULL || row == NULL || value == NULL) {
+        return VPMS_E_NULL;
     }
-    cfg->ds.bias_sigma_m = 0.02;               /* paper: DS systematic 0.02 m */
-    cfg->ds.white_sigma_m = 0.02;              /* paper: DS random 0.02 m, per sample at 100 Hz */
-    cfg->ds.markov_sigma_m = 0.002;
-    cfg->ds.markov_tau_s = 10.0;
-    cfg->ds.scale_sigma = 1e-4;
-    cfg->ds.mis_sigma_rad = 1e-4;
-    cfg->ds.max_range_m = 50.0;
-    cfg->ns.position_sigma_m = 0.01;
-    cfg->ns.lever_sigma_m = 0.002;   /* a surveyed 1.1 m lever arm */
-    cfg->ns.virtual_sigma_m = 0.01;
-    cfg->ns.max_age_s = 0.5;
-    cfg->ns.attitude_sigma_rad = 5e-4;
+    const unsigned char *p = (const unsigned char *)cfg + row->offset;
+    switch (row->type) {
+    case VPMS_CFG_U32: {
+        uint32_t u;
+        memcpy(&u, p, sizeof u);
+        *value = (double)u;
+        break;
+    }
+    case VPMS_CFG_I32:
+        if (row->size == sizeof(int)) {
+            int i;
+            memcpy(&i, p, sizeof i);
+            *value = (double)i;
+        } else { /* short enum of non-negative values: unsigned char */
+            unsigned char c;
+            memcpy(&c, p, sizeof c);
+            *value = (double)c;
+        }
+        break;
+    case VPMS_CFG_I64: {
+        int64_t i;
+        memcpy(&i, p, sizeof i);
+        *value = (double)i;
+        break;
+    }
+    case VPMS_CFG_F64:
+    default:
+        memcpy(value, p, sizeof *value);
+        break;
+    }
+    return VPMS_OK;
 }
 
-/* Finite and within [lo, hi]. */
-static int in_range(double x, double lo, double hi)
+vpms_status_t vpms_config_set(vpms_config_t *cfg, const vpms_config_field_t *row, double value)
 {
-    return isfinite(x) && x >= lo && x <= hi;
+    if (cfg == NULL || row == NULL) {
+        return VPMS_E_NULL;
+    }
+    if (!isfinite(value)) {
+        return VPMS_E_NONFINITE;
+    }
+    if (value < row->min || value > row->max || (row->type != VPMS_CFG_F64 && floor(value) != value)) {
+        return VPMS_E_RANGE;
+    }
+    unsigned char *p = (unsigned char *)cfg + row->offset;
+    switch (row->type) {
+    case VPMS_CFG_U32: {
+        const uint32_t u = (uint32_t)value;
+        memcpy(p, &u, sizeof u);
+        break;
+    }
+    case VPMS_CFG_I32:
+        if (row->size == sizeof(int)) {
+            const int i = (int)value;
+            memcpy(p, &i, sizeof i);
+        } else {
+            const unsigned char c = (unsigned char)value;
+            memcpy(p, &c, sizeof c);
+        }
+        break;
+    case VPMS_CFG_I64: {
+        const int64_t i = (int64_t)value;
+        memcpy(p, &i, sizeof i);
+        break;
+    }
+    case VPMS_CFG_F64:
+    default:
+        memcpy(p, &value, sizeof value);
+        break;
+    }
+    return VPMS_OK;
 }
 
-#define CHECK(cond, name)        \
-    do {                         \
-        if (!(cond)) {           \
-            *bad = (name);       \
-            return VPMS_E_CONFIG; \
-        }                        \
-    } while (0)
-
-static vpms_status_t check_imu(const vpms_imu_spec_t *s, int i, const char **bad)
+/* Rules between fields, checked at the row of the field they constrain (rows
+ * come in an order where the fields a rule reads are already valid). */
+static int rule_ok(const vpms_config_t *cfg, size_t offset)
 {
-    static const char *const names[2][14] = {
-        {"imu[0].gyro_bias_sigma_rad_s", "imu[0].gyro_arw_rad_s_rthz",
-         "imu[0].gyro_markov_sigma_rad_s", "imu[0].gyro_markov_tau_s",
-         "imu[0].gyro_scale_sigma", "imu[0].gyro_mis_sigma_rad",
-         "imu[0].acc_bias_sigma_mps2", "imu[0].acc_vrw_mps2_rthz",
-         "imu[0].acc_markov_sigma_mps2", "imu[0].acc_markov_tau_s",
-         "imu[0].acc_scale_sigma", "imu[0].acc_mis_sigma_rad",
-         "imu[0].max_rate_rad_s", "imu[0].max_specific_force_mps2"},
-        {"imu[1].gyro_bias_sigma_rad_s", "imu[1].gyro_arw_rad_s_rthz",
-         "imu[1].gyro_markov_sigma_rad_s", "imu[1].gyro_markov_tau_s",
-         "imu[1].gyro_scale_sigma", "imu[1].gyro_mis_sigma_rad",
-         "imu[1].acc_bias_sigma_mps2", "imu[1].acc_vrw_mps2_rthz",
-         "imu[1].acc_markov_sigma_mps2", "imu[1].acc_markov_tau_s",
-         "imu[1].acc_scale_sigma", "imu[1].acc_mis_sigma_rad",
-         "imu[1].max_rate_rad_s", "imu[1].max_specific_force_mps2"},
-    };
-    const char *const *n = names[i];
-    /* Sigmas are >= 0 (0 switches a component off); correlation times > 0. */
-    CHECK(in_range(s->gyro_bias_sigma_rad_s, 0.0, 1e-1), n[0]);
-    CHECK(in_range(s->gyro_arw_rad_s_rthz, 0.0, 1e-1), n[1]);
-    CHECK(in_range(s->gyro_markov_sigma_rad_s, 0.0, 1e-1), n[2]);
-    CHECK(in_range(s->gyro_markov_tau_s, 1e-3, 1e7), n[3]);
-    CHECK(in_range(s->gyro_scale_sigma, 0.0, 0.1), n[4]);
-    CHECK(in_range(s->gyro_mis_sigma_rad, 0.0, 0.1), n[5]);
-    CHECK(in_range(s->acc_bias_sigma_mps2, 0.0, 10.0), n[6]);
-    CHECK(in_range(s->acc_vrw_mps2_rthz, 0.0, 10.0), n[7]);
-    CHECK(in_range(s->acc_markov_sigma_mps2, 0.0, 10.0), n[8]);
-    CHECK(in_range(s->acc_markov_tau_s, 1e-3, 1e7), n[9]);
-    CHECK(in_range(s->acc_scale_sigma, 0.0, 0.1), n[10]);
-    CHECK(in_range(s->acc_mis_sigma_rad, 0.0, 0.1), n[11]);
-    /* below 90 % of the mechanisation's limits: corrections never push an
-     * accepted sample past them (sys_step.c) */
-    CHECK(in_range(s->max_rate_rad_s, 1e-3, 0.9 * VPMS_MECH_OMEGA_LIMIT_RAD_S), n[12]);
-    CHECK(in_range(s->max_specific_force_mps2, 1.0, 0.9 * VPMS_MECH_ACCEL_LIMIT_M_S2), n[13]);
+    const uint32_t imu = cfg->imu_rate_hz;
+    if (offset == offsetof(vpms_config_t, imu_rate_hz)) {
+        return 1000000u % imu == 0u;
+    }
+    if (offset == offsetof(vpms_config_t, filter_divisor)) {
+        return cfg->filter_divisor <= imu;
+    }
+    if (offset == offsetof(vpms_config_t, ds_rate_hz)) {
+        /* DS samples are used at Kalman epochs: its period must be a whole
+         * number of filter periods, or samples between epochs would be dropped */
+        return cfg->ds_rate_hz <= imu && imu % cfg->ds_rate_hz == 0u &&
+               (imu / cfg->ds_rate_hz) % cfg->filter_divisor == 0u;
+    }
+    if (offset == offsetof(vpms_config_t, ns_rate_hz)) {
+        return cfg->ns_rate_hz <= imu;
+    }
+    if (offset == offsetof(vpms_config_t, hp_corner_hz)) {
+        return cfg->hp_corner_hz <= 0.25 * (double)imu;
+    }
+    return 1;
+}
+
+vpms_status_t vpms_config_validate_row(const vpms_config_t *cfg, const vpms_config_field_t **bad)
+{
+    if (bad != NULL) {
+        *bad = NULL;
+    }
+    if (cfg == NULL) {
+        return VPMS_E_NULL;
+    }
+    for (size_t k = 0; k < N_ROWS; ++k) {
+        double v = 0.0;
+        (void)vpms_config_get(cfg, &rows[k], &v);
+        int ok = isfinite(v) && v >= rows[k].min && v <= rows[k].max;
+        if (ok && rows[k].type == VPMS_CFG_I64) {
+            /* exactly, in integers: the double above may have rounded */
+            int64_t t;
+            memcpy(&t, (const unsigned char *)cfg + rows[k].offset, sizeof t);
+            ok = t >= (int64_t)rows[k].min && t <= (int64_t)rows[k].max;
+        }
+        if (!ok || !rule_ok(cfg, rows[k].offset)) {
+            if (bad != NULL) {
+                *bad = &rows[k];
+            }
+            return VPMS_E_CONFIG;
+        }
+    }
     return VPMS_OK;
 }
 
 vpms_status_t vpms_config_validate(const vpms_config_t *cfg, const char **bad_field)
 {
-    const char *dummy = NULL;
-    const char **bad = (bad_field != NULL) ? bad_field : &dummy;
-    *bad = NULL;
-    if (cfg == NULL) {
-        return VPMS_E_NULL;
+    const vpms_config_field_t *row = NULL;
+    const vpms_status_t st = vpms_config_validate_row(cfg, &row);
+    if (bad_field != NULL) {
+        *bad_field = (row != NULL) ? row->path : NULL;
     }
-    CHECK(cfg->t0_us > INT64_MIN / 4 && cfg->t0_us < INT64_MAX / 4, "t0_us");
-    CHECK(cfg->imu_rate_hz >= 50u && cfg->imu_rate_hz <= 10000u && 1000000u % cfg->imu_rate_hz == 0u,
-          "imu_rate_hz");
-    CHECK(cfg->filter_divisor >= 1u && cfg->filter_divisor <= cfg->imu_rate_hz, "filter_divisor");
-    /* DS samples are used at Kalman epochs: its period must be a whole number
-     * of filter periods, or samples between epochs would be dropped */
-    CHECK(cfg->ds_rate_hz >= 1u && cfg->ds_rate_hz <= cfg->imu_rate_hz &&
-              cfg->imu_rate_hz % cfg->ds_rate_hz == 0u &&
-              (cfg->imu_rate_hz / cfg->ds_rate_hz) % cfg->filter_divisor == 0u,
-          "ds_rate_hz");
-    CHECK(cfg->ns_rate_hz >= 1u && cfg->ns_rate_hz <= cfg->imu_rate_hz, "ns_rate_hz");
-    CHECK(cfg->phi_order >= 1u && cfg->phi_order <= 6u, "phi_order");
-    CHECK(cfg->correction == VPMS_CLOSED_LOOP || cfg->correction == VPMS_OPEN_LOOP, "correction");
-    CHECK(cfg->use_imu1 == 0 || cfg->use_imu1 == 1, "use_imu1");
-    for (int k = 0; k < 3; ++k) {
-        CHECK(in_range(cfg->r_k1_ns_m[k], -100.0, 100.0), "r_k1_ns_m");
-    }
-    CHECK(in_range(cfg->gate_nis, 1.0, 1e12), "gate_nis");
-    CHECK(in_range(cfg->hp_corner_hz, 1e-4, 0.25 * (double)cfg->imu_rate_hz), "hp_corner_hz");
-    for (int i = 0; i < VPMS_N_IMU; ++i) {
-        vpms_status_t st = check_imu(&cfg->imu[i], i, bad);
-        if (st != VPMS_OK) {
-            return st;
-        }
-        CHECK(in_range(cfg->init[i].theta_sigma_rad, 1e-9, 1.0),
-              i == 0 ? "init[0].theta_sigma_rad" : "init[1].theta_sigma_rad");
-        CHECK(in_range(cfg->init[i].du_sigma_mps, 1e-9, 1e3),
-              i == 0 ? "init[0].du_sigma_mps" : "init[1].du_sigma_mps");
-        CHECK(in_range(cfg->init[i].dr_sigma_m, 1e-9, 1e5),
-              i == 0 ? "init[0].dr_sigma_m" : "init[1].dr_sigma_m");
-    }
-    CHECK(in_range(cfg->ds.bias_sigma_m, 0.0, 10.0), "ds.bias_sigma_m");
-    CHECK(in_range(cfg->ds.white_sigma_m, 1e-6, 10.0), "ds.white_sigma_m");
-    CHECK(in_range(cfg->ds.markov_sigma_m, 0.0, 10.0), "ds.markov_sigma_m");
-    CHECK(in_range(cfg->ds.markov_tau_s, 1e-3, 1e7), "ds.markov_tau_s");
-    CHECK(in_range(cfg->ds.scale_sigma, 0.0, 0.1), "ds.scale_sigma");
-    CHECK(in_range(cfg->ds.mis_sigma_rad, 0.0, 0.1), "ds.mis_sigma_rad");
-    CHECK(in_range(cfg->ds.max_range_m, 0.1, 1e3), "ds.max_range_m");
-    CHECK(in_range(cfg->ns.position_sigma_m, 0.0, 1e3), "ns.position_sigma_m");
-    CHECK(in_range(cfg->ns.lever_sigma_m, 0.0, 10.0), "ns.lever_sigma_m");
-    CHECK(in_range(cfg->ns.virtual_sigma_m, 1e-6, 10.0), "ns.virtual_sigma_m");
-    CHECK(in_range(cfg->ns.max_age_s, 1e-3, 10.0), "ns.max_age_s");
-    CHECK(in_range(cfg->ns.attitude_sigma_rad, 0.0, 0.1), "ns.attitude_sigma_rad");
-    return VPMS_OK;
+    return st;
 }
