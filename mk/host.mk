@@ -34,3 +34,15 @@ uninstall:
 	rm -rf $(DESTDIR)$(PREFIX)/share/vpms
 	-rmdir $(DESTDIR)$(PREFIX)/include/vpms 2>/dev/null
 
+
+# ---- Configuration file (INI via Debian's libinih; host side only) -------------
+#   vpms-config --write-default FILE | --check FILE | --print FILE
+CFGFILE_SRCS := tools/config/cfgfile.c
+CFGFILE_HDRS := tools/config/cfgfile.h include/vpms/config_table.h
+INIH_LIBS    := $(shell pkg-config --libs inih 2>/dev/null || echo -linih)
+HOST_TOOLS   += $(BUILD)/vpms-config
+all: $(BUILD)/vpms-config
+tests: $(BUILD)/vpms-config
+$(BUILD)/vpms-config: tools/config/vpms-config.c $(CFGFILE_SRCS) $(CFGFILE_HDRS) $(SIMLIB) $(LIB) $(HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) $< $(CFGFILE_SRCS) -o $@ $(SIMLIB) $(LIB) $(INIH_LIBS) -lm
+CHECK_RUN += test/host/config-file.sh

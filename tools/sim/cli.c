@@ -48,3 +48,75 @@ int cli_parse_long(const char *s, long long lo, long long hi, long long *v)
     *v = x;
     return 1;
 }
+
+/* ---- shared conventions --------------------------------------------------- */
+#include <string.h>
+
+#include "vpms/version.h"
+
+static void opt_row(FILE *f, const char *name, const char *arg, const char *range, const char *help)
+{
+    char head[64];
+    snprintf(head, sizeof head, "%s%s%s", name, arg ? " " : "", arg ? arg : "");
+    fprintf(f, "  %-22s %s", head, help);
+    if (range != NULL) {
+        fprintf(f, " [%s]", range);
+    }
+    fputc('\n', f);
+}
+
+void cli_print_help(FILE *f, const char *prog, const char *synopsis, const char *purpose,
+                    const cli_opt_t *opts)
+{
+    fprintf(f, "usage: %s %s\n", prog, synopsis);
+    if (purpose != NULL) {
+        fprintf(f, "%s\n", purpose);
+    }
+    fprintf(f, "options:\n");
+    for (const cli_opt_t *o = opts; o != NULL && o->name != NULL; ++o) {
+        opt_row(f, o->name, o->arg, o->range, o->help);
+    }
+    opt_row(f, "--help", NULL, NULL, "this text, then exit 0");
+    opt_row(f, "--version", NULL, NULL, "print the vpms version, then exit 0");
+    fprintf(f, "exit status: 0 success, 1 failure, 2 usage error\n");
+}
+
+void cli_print_version(const char *prog)
+{
+    printf("%s (vpms) %s\n", prog, VPMS_VERSION);
+}
+
+int cli_std_option(const char *arg, const char *prog, const char *synopsis, const char *purpose,
+                   const cli_opt_t *opts)
+{
+    if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
+        cli_print_help(stdout, prog, synopsis, purpose, opts);
+        return 1;
+    }
+    if (strcmp(arg, "--version") == 0) {
+        cli_print_version(prog);
+        return 1;
+    }
+    return 0;
+}
+
+int cli_unknown(const char *prog, const char *arg)
+{
+    fprintf(stderr, "%s: unknown option '%s' (try --help)\n", prog, arg);
+    return CLI_EXIT_USAGE;
+}
+
+int cli_bad_value(const char *prog, const char *opt, const char *value, const char *range)
+{
+    if (value == NULL) {
+        fprintf(stderr, "%s: %s needs a value (%s)\n", prog, opt, range ? range : "see --help");
+    } else {
+        fprintf(stderr, "%s: %s: bad value '%s' (%s)\n", prog, opt, value, range ? range : "see --help");
+    }
+    return CLI_EXIT_USAGE;
+}
+
+void cli_progress(const char *prog, const char *what, double done, double total, const char *unit)
+{
+    fprintf(stderr, "%s: %s %.0f/%.0f %s\n", prog, what, done, total, unit);
+}
