@@ -46,3 +46,8 @@ tests: $(BUILD)/vpms-config
 $(BUILD)/vpms-config: tools/config/vpms-config.c $(CFGFILE_SRCS) $(CFGFILE_HDRS) $(SIMLIB) $(LIB) $(HDRS)
 	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) $< $(CFGFILE_SRCS) -o $@ $(SIMLIB) $(LIB) $(INIH_LIBS) -lm
 CHECK_RUN += test/host/config-file.sh
+
+# The install test: install into a temporary prefix, build a small program with
+# pkg-config alone, run it; build it again with another VPMS_QUEUE_LEN and see
+# vpms_init refuse (test/install/install-test.sh).
+CHECK_RUN += test/install/install-test.sh

@@ -48,7 +48,8 @@ static int nav_init_in_range(const vpms_nav_init_t *in)
            rn <= VPMS_GEO_MAX_RADIUS_M;
 }
 
-vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
+/* Parenthesised: vpms_init is also the ABI-checking macro of vpms.h. */
+vpms_status_t (vpms_init)(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
                         const vpms_nav_init_t *init2)
 {
     if (sys == NULL || cfg == NULL || init2 == NULL || (cfg->use_imu1 && init1 == NULL)) {

@@ -259,15 +259,16 @@ typedef struct {
 } vpms_t;
 
 /**
- * Initialise the system. Validates cfg and both initial states first and
+ * Initialise the system (through the macro below: first the ABI check,
+ * VPMS_E_ABI). Validates cfg and both initial states first and
  * writes nothing on failure (init1 may be NULL when cfg->use_imu1 is 0).
  * @return VPMS_OK; VPMS_E_NULL; VPMS_E_CONFIG (vpms_config_validate fails);
  *         VPMS_E_NONFINITE (NaN/Inf in an initial state); VPMS_E_RANGE (an
  *         initial attitude that is not a proper rotation, or a position
  *         outside the gravity model's domain).
  */
-vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg,
-                        const vpms_nav_init_t *init1, const vpms_nav_init_t *init2);
+vpms_status_t(vpms_init)(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
+                         const vpms_nav_init_t *init2);
 
 /**
  * vpms_init with the caller's ABI check (what the vpms_init macro calls):
@@ -278,6 +279,12 @@ vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg,
  */
 vpms_status_t vpms_init_abi(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
                             const vpms_nav_init_t *init2, uint64_t abi_tag, size_t sys_size);
+
+/** vpms_init as called by applications: checked against the options this
+ *  translation unit was compiled with (version.h). Call (vpms_init)(...) to
+ *  bypass the check (not recommended). */
+#define vpms_init(sys, cfg, init1, init2) \
+    vpms_init_abi((sys), (cfg), (init1), (init2), VPMS_ABI_TAG, sizeof(vpms_t))
 
 /**
  * Queue a sample. Samples of one sensor must come in increasing time order.
