@@ -51,3 +51,11 @@ CHECK_RUN += test/host/config-file.sh
 # pkg-config alone, run it; build it again with another VPMS_QUEUE_LEN and see
 # vpms_init refuse (test/install/install-test.sh).
 CHECK_RUN += test/install/install-test.sh
+
+# vpms-can-dbc uses the shared CLI code (tools/sim/cli.c, in libvpmssim.a).
+$(BUILD)/vpms-can-dbc: $(SIMLIB)
+$(BUILD)/vpms-can-dbc: LIB = $(SIMLIB) $(BUILD)/libvpms.a
+
+# CLI conventions over every tool (test/host/cli.sh).
+CHECK_BUILD += $(LCM_PROGS) $(CAN_TOOLS) $(HOST_TOOLS)
+CHECK_RUN += test/host/cli.sh

@@ -25,6 +25,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "sim/cfgwrite.h"
 #include "sim/cli.h"
 #include "sim/run.h"
 #include "can/can_sim.h"
@@ -33,16 +34,53 @@
 #include "lcm/lcm_stream.h"
 #endif
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: vpms-sim [--scenario paper|tactical] [--seed S] [--duration T]\n"
-            "                [--runs N] [--correction closed|open] [--out DIR]\n"
-            "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X] [--no-truth]]\n"
-            "                [--can IFACE]\n"
-            "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
-}
+static const char *const PROG = "vpms-sim";
+static const char *const SYN = "[options]  (defaults: paper, seed 1, 300 s, 1 run, closed, out/)";
+static const char *const PURPOSE =
+    "The paper's scenario through the library: error CSVs and summary.json in DIR,\n"
+    "or the sensor stream on LCM (--lcm) or CAN (--can). Run i uses seed S+i.";
+static const cli_opt_t OPTS[] = {
+    {"--scenario", "NAME", "paper|tactical; default paper", "sensor and vibration preset"},
+    {"--preset", "NAME", "paper|tactical", "same as --scenario"},
+    {"--seed", "S", "integer >= 0; default 1", "random seed of run 0"},
+    {"--duration", "T", "s, 1..1e6; default 300", "simulated time per run"},
+    {"--runs", "N", "1..100000; default 1", "Monte Carlo runs"},
+    {"--correction", "MODE", "closed|open; default closed", "filter correction (eq. 8.1)"},
+    {"--hp-corner", "HZ", "Hz, > 0; default 0.1", "dynamic-displacement high-pass corner"},
+    {"--out", "DIR", "directory; default out", "where the CSVs and summary.json go"},
+    {"--write-config", "FILE", "path", "write the scenario's vpms configuration (INI, vpms-config) and exit"},
+    {"--quiet", NULL, NULL, "no progress lines"},
+    {"--lcm", "URL", "LCM URL", "stream the sensors (and truth) over LCM instead"},
+    {"--speed", "X", ">= 0, x real time; 0 = as fast as possible; default 1", "--lcm pacing"},
+    {"--no-truth", NULL, NULL, "--lcm: sensors only, no truth messages"},
+    {"--can", "IFACE", "SocketCAN interface", "put the sensor frames on a CAN bus instead"},
+    {NULL, NULL, NULL, NULL},
+};
 
+
+/* The configuration the scenario gives the filter, as a file for vpms-config
+ * and vpms-bench --config (a recording replayed as if from real hardware). */
+static int write_scenario_config(const sim_run_config_t *rc, const char *path)
+{
+    static sim_scenario_t sc;
+    static vpms_t sys;
+    vpms_config_t cfg;
+    const vpms_status_t st =
+        sim_scenario_setup(&sc, rc->preset, rc->seed, rc->hp_corner_hz, rc->correction, &cfg, &sys);
+    if (st != VPMS_OK) {
+        fprintf(stderr, "%s: set-up failed: %s\n", PROG, vpms_status_str(st));
+        return 1;
+    }
+    FILE *f = strcmp(path, "-") == 0 ? stdout : fopen(path, "w");
+    char title[160];
+    snprintf(title, sizeof title, "vpms-sim --scenario %s --seed %llu", rc->preset->name,
+             (unsigned long long)rc->seed);
+    if (f == NULL || cfgfile_write(f, &cfg, title) != 0 || (f != stdout && fclose(f) != 0)) {
+        fprintf(stderr, "%s: cannot write %s\n", PROG, path);
+        return 1;
+    }
+    return 0;
+}
 
 static double vmax3(const double v[3])
 {
@@ -142,6 +180,11 @@ int main(int argc, char **argv)
     double speed = 1.0;
     int quiet = 0;
     int truth = 1;
+    const char *write_config = NULL;
+    const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
+    if (pre >= 0) {
+        return pre;
+    }
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
@@ -155,16 +198,7 @@ int main(int argc, char **argv)
             truth = 0;
             continue;
         }
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            usage(stdout);
-            return 0;
-        }
-        if (v == NULL) {
-            fprintf(stderr, "vpms-sim: %s needs a value\n", a);
-            usage(stderr);
-            return 2;
-        }
-        ++i;
+        ++i; /* cli_prescan: every other option has its value */
         if (strcmp(a, "--scenario") == 0 || strcmp(a, "--preset") == 0) {
             rc.preset = sim_preset_find(v);
             if (rc.preset == NULL) {
@@ -183,6 +217,8 @@ int main(int argc, char **argv)
             rc.correction = VPMS_CLOSED_LOOP;
         } else if (strcmp(a, "--correction") == 0 && strcmp(v, "open") == 0) {
             rc.correction = VPMS_OPEN_LOOP;
+        } else if (strcmp(a, "--write-config") == 0) {
+            write_config = v;
         } else if (strcmp(a, "--out") == 0) {
             out_dir = v;
         } else if (strcmp(a, "--lcm") == 0) {
@@ -192,10 +228,15 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--speed") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
             speed = d;
         } else {
-            fprintf(stderr, "vpms-sim: bad option or value: %s %s\n", a, v);
-            usage(stderr);
-            return 2;
+            const cli_opt_t *o = OPTS;
+            while (strcmp(o->name, a) != 0) {
+                ++o;
+            }
+            return cli_bad_value(PROG, a, v, o->range);
         }
+    }
+    if (write_config != NULL) {
+        return write_scenario_config(&rc, write_config);
     }
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
     rc.progress = quiet ? 0 : (isatty(fileno(stderr)) ? 1 : 2);

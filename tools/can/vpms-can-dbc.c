@@ -7,7 +7,15 @@
  */
 #include <stdio.h>
 
+#include "sim/cli.h"
 #include "vpms/cancodec.h"
+
+static const char *const PROG = "vpms-can-dbc";
+static const char *const SYN = "> vpms.dbc";
+static const char *const PURPOSE =
+    "Print the DBC description of the vpms CAN protocol, generated from the codec's table\n"
+    "(port/socketcan/vpms.dbc is this output; make can-dbc-check compares them).";
+static const cli_opt_t OPTS[] = {{NULL, NULL, NULL, NULL}};
 
 static void sig_scaled(const char *name, const char *mux, unsigned start, unsigned len,
                        int is_signed, const char *scale, const char *unit)
@@ -22,8 +30,12 @@ static void sig(const char *name, const char *mux, unsigned start, unsigned len,
     sig_scaled(name, mux, start, len, is_signed, "1", unit);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
+    if (pre >= 0) {
+        return pre;
+    }
     printf("VERSION \"vpms 1\"\n\n\nNS_ :\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\tBA_DEF_DEF_\n"
            "\tSIG_VALTYPE_\n\nBS_:\n\nBU_: VPMS_TX VPMS_RX\n\n");
     for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {

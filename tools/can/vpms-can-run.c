@@ -12,8 +12,29 @@
 #include "can/can_run.h"
 #include "sim/cli.h"
 
+static const char *const PROG = "vpms-can-run";
+static const char *const SYN = "(--can IFACE | --offline) [options]";
+static const char *const PURPOSE =
+    "The library fed from CAN in lockstep with the data, or the same scenario offline;\n"
+    "closes with a RESULT line (digest of every output) so the two can be compared.";
+static const cli_opt_t OPTS[] = {
+    {"--can", "IFACE", "SocketCAN interface", "consume the frames of vpms-can-sim"},
+    {"--offline", NULL, NULL, "run the scenario without CAN (the reference digest)"},
+    {"--scenario", "NAME", "paper|tactical; default paper", "simulator scenario"},
+    {"--seed", "S", "integer >= 0; default 1", "simulator seed"},
+    {"--duration", "T", "s, 0.001..1e6", "simulated time"},
+    {"--stall-ms", "MS", "ms, 1..3600000", "fail when no frame arrives for this long"},
+    {"--realtime", "BUDGET_US", "us, 1..3.6e9", "count ticks over this processing budget"},
+    {"--no-publish", NULL, NULL, "do not put the output frames on the bus"},
+    {NULL, NULL, NULL, NULL},
+};
+
 int main(int argc, char **argv)
 {
+    const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
+    if (pre >= 0) {
+        return pre;
+    }
     can_run_opts_t o;
     can_run_opts_default(&o);
     const char *iface = NULL;
@@ -26,18 +47,14 @@ int main(int argc, char **argv)
             offline = 1;
         } else if (strcmp(a, "--no-publish") == 0) {
             o.publish_outputs = 0;
-        } else if (v == NULL) {
-            fprintf(stderr, "vpms-can-run: bad option %s\n", a);
-            return 2;
-        } else {
+        } else { /* cli_prescan: every other option has its value */
             ++i;
             if (strcmp(a, "--can") == 0) {
                 iface = v;
             } else if (strcmp(a, "--scenario") == 0) {
                 o.preset = sim_preset_find(v);
                 if (o.preset == NULL) {
-                    fprintf(stderr, "vpms-can-run: unknown scenario %s\n", v);
-                    return 2;
+                    return cli_bad_value(PROG, a, v, "paper|tactical");
                 }
             } else if (strcmp(a, "--seed") == 0 && cli_parse_u64(v, &u)) {
                 o.seed = (uint64_t)u;
@@ -48,15 +65,19 @@ int main(int argc, char **argv)
             } else if (strcmp(a, "--realtime") == 0 && cli_parse_long(v, 1, 3600000000LL, &n)) {
                 o.rt_budget_us = (int64_t)n;
             } else {
-                fprintf(stderr, "vpms-can-run: bad option or value: %s %s\n", a, v);
-                return 2;
+                const cli_opt_t *op = OPTS;
+                while (strcmp(op->name, a) != 0) {
+                    ++op;
+                }
+                return cli_bad_value(PROG, a, v, op->range);
             }
         }
     }
     if ((iface != NULL && offline) || (iface == NULL && !offline) ||
         !(o.duration_s >= 0.001 && o.duration_s <= 1e6)) {
-        fprintf(stderr, "usage: vpms-can-run (--can IFACE | --offline) [options]\n");
-        return 2;
+        fprintf(stderr, "%s: one of --can IFACE or --offline, and --duration in 0.001..1e6 (try --help)\n",
+                PROG);
+        return CLI_EXIT_USAGE;
     }
     can_run_result_t r;
     if (offline) {

@@ -28,7 +28,7 @@
  */
 int cfgfile_read(const char *path, vpms_config_t *cfg, char *err, size_t errlen);
 
-/** Write every field of cfg with its unit, range and description as comments. */
-int cfgfile_write(FILE *f, const vpms_config_t *cfg, const char *title);
+/* cfgfile_write: sim/cfgwrite.h */
+#include "sim/cfgwrite.h"
 
 #endif

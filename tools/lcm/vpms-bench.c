@@ -57,15 +57,33 @@ static void on_signal(int sig)
     g_stop = 1;
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: vpms-bench [--lcm-url URL | --replay LOG] [--prefix P]\n"
-            "                  [--scenario paper|tactical] [--seed S] [--correction closed|open]\n"
-            "                  [--hp-corner HZ] [--duration T] [--timeout-ms MS] [--idle-s S]\n"
-            "                  [--start-timeout-s S] [--output-every N] [--health-every N]\n"
-            "                  [--check] [--dump FILE] [--stats FILE] [--quiet]\n");
-}
+static const char *const PROG = "vpms-bench";
+static const char *const SYN = "[--lcm-url URL | --replay LOG | --can IFACE] [options]";
+static const char *const PURPOSE =
+    "The library live from LCM (or a recorded log, or CAN), as in firmware; outputs and health\n"
+    "published on LCM. Exit 1 on any failure: no data, an incomplete run (--duration not\n"
+    "reached), a --check mismatch.";
+static const cli_opt_t OPTS[] = {
+    {"--lcm-url", "URL", "LCM URL; default $LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0", "live input"},
+    {"--replay", "LOG", "lcm-logger file", "read a recorded log (deterministic, as fast as possible)"},
+    {"--can", "IFACE", "SocketCAN interface", "sensors from CAN, outputs on LCM"},
+    {"--prefix", "P", "channel prefix; default VPMS_", "LCM channel names"},
+    {"--scenario", "NAME", "paper|tactical; default paper", "simulator scenario for configuration and alignment"},
+    {"--seed", "S", "integer >= 0; default 1", "simulator seed for configuration and alignment"},
+    {"--correction", "MODE", "closed|open; default closed", "filter correction"},
+    {"--hp-corner", "HZ", "Hz, > 0; default 0.1", "dynamic-displacement high-pass corner"},
+    {"--duration", "T", "s, (0, 1e6]; default: until the data stop", "ticks 0..T*rate, then stop"},
+    {"--timeout-ms", "MS", "ms, 0..600000; default 100", "a tick runs without its samples after this"},
+    {"--idle-s", "S", "s, > 0; default 2", "stop after this long without any message"},
+    {"--start-timeout-s", "S", "s, > 0; default 30", "fail if no message arrives within this"},
+    {"--output-every", "N", "ticks, 1..1000000; default 1", "publish every N-th output"},
+    {"--health-every", "N", "ticks, 0..1000000; default port's", "publish health every N ticks"},
+    {"--check", NULL, NULL, "compare every tick with the offline simulator, bit for bit (needs --duration)"},
+    {"--dump", "FILE", "path", "every tick's output and health, LCM-encoded"},
+    {"--stats", "FILE", "path", "\"key value\" counters for scripts"},
+    {"--quiet", NULL, NULL, "no summary table"},
+    {NULL, NULL, NULL, NULL},
+};
 
 
 static double lat_quantile_ms(uint64_t n, double q)
@@ -155,6 +173,10 @@ int main(int argc, char **argv)
     long timeout_ms = 100;
     unsigned long long output_every = 1u, health_every = 0u;
     int check = 0, quiet = 0;
+    const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
+    if (pre >= 0) {
+        return pre;
+    }
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
@@ -168,16 +190,7 @@ int main(int argc, char **argv)
             quiet = 1;
             continue;
         }
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            usage(stdout);
-            return 0;
-        }
-        if (v == NULL) {
-            fprintf(stderr, "vpms-bench: %s needs a value\n", a);
-            usage(stderr);
-            return 2;
-        }
-        ++i;
+        ++i; /* cli_prescan: every other option has its value */
         if (strcmp(a, "--can") == 0) {
             can_iface = v;
         } else if (strcmp(a, "--lcm-url") == 0) {
@@ -213,9 +226,11 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--stats") == 0) {
             stats_path = v;
         } else {
-            fprintf(stderr, "vpms-bench: bad option or value: %s %s\n", a, v);
-            usage(stderr);
-            return 2;
+            const cli_opt_t *o = OPTS;
+            while (strcmp(o->name, a) != 0) {
+                ++o;
+            }
+            return cli_bad_value(PROG, a, v, o->range);
         }
     }
     if (url != NULL && replay != NULL) {
@@ -228,6 +243,12 @@ int main(int argc, char **argv)
     }
     char replay_url[4200];
     if (replay != NULL) {
+        FILE *rf = fopen(replay, "rb");
+        if (rf == NULL) {
+            fprintf(stderr, "vpms-bench: cannot read %s: %s\n", replay, strerror(errno));
+            return 1;
+        }
+        fclose(rf);
         snprintf(replay_url, sizeof replay_url, "file://%s?speed=0", replay);
         url = replay_url;
     }
@@ -363,8 +384,21 @@ int main(int argc, char **argv)
     }
     int ok = 1;
     const int complete = duration <= 0.0 || (int64_t)ticks == last_tick + 1;
-    if (check && (mismatches != 0u || !complete)) {
+    uint64_t n_delivered = 0;
+    for (int k = 0; k < VLCM_N_SENSORS; ++k) {
+        n_delivered += g_port.cnt[k].delivered;
+    }
+    if (mismatches != 0u || !complete) {
         ok = 0;
+    }
+    if (g_port.messages == 0u || n_delivered == 0u || ticks == 0u) {
+        fprintf(stderr, "vpms-bench: FAILED: no sensor data %s\n",
+                replay != NULL ? "in the log (not an LCM log, or other channel names: --prefix)"
+                               : "arrived (is a producer running? --start-timeout-s)");
+        ok = 0;
+    } else if (!complete) {
+        fprintf(stderr, "vpms-bench: FAILED: INCOMPLETE: %llu of %lld ticks ran\n",
+                (unsigned long long)ticks, (long long)(last_tick + 1));
     }
     const char *names[4] = {"imu1", "imu2", "ds", "ns"};
     if (!quiet) {

@@ -21,7 +21,21 @@
 #include <lcm/eventlog.h>
 
 #include "lcm/lcm_msgs.h"
+#include "sim/cli.h"
 #include "sim/run.h"
+
+static const char *const PROG = "vpms-log2csv";
+static const char *const SYN = "LOG [--out DIR] [--prefix P] [--every N] [--est-every N]";
+static const char *const PURPOSE =
+    "An LCM log (lcm-logger, vpms-bench) -> DIR/outputs.csv, and with the simulator's truth\n"
+    "DIR/errors.csv and DIR/estimates.csv. Fails on a file that is not an LCM log or holds no outputs.";
+static const cli_opt_t OPTS[] = {
+    {"--out", "DIR", "directory; default out", "where the CSVs go"},
+    {"--prefix", "P", "channel prefix; default VPMS_", "reads POUTPUT, PHEALTH, PTRUTH"},
+    {"--every", "N", "ticks, >= 1; default 10", "errors.csv row interval"},
+    {"--est-every", "N", "ticks, >= 1; default 100", "estimates.csv row interval"},
+    {NULL, NULL, NULL, NULL},
+};
 
 #define PI 3.14159265358979323846
 #define RAD2DEGPH (180.0 / PI * 3600.0)
@@ -78,33 +92,33 @@ int main(int argc, char **argv)
 {
     const char *log_path = NULL, *out_dir = "out", *prefix = "VPMS_";
     long every = 10, est_every = 100;
+    const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 1);
+    if (pre >= 0) {
+        return pre;
+    }
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         if (a[0] != '-' && log_path == NULL) {
             log_path = a;
             continue;
         }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "usage: vpms-log2csv LOG [--out DIR] [--prefix P] [--every N] [--est-every N]\n");
-            return 2;
-        }
-        const char *v = argv[++i];
+        const char *v = argv[++i]; /* cli_prescan: options have their values */
+        long long n;
         if (strcmp(a, "--out") == 0) {
             out_dir = v;
         } else if (strcmp(a, "--prefix") == 0) {
             prefix = v;
-        } else if (strcmp(a, "--every") == 0 && atol(v) >= 1) {
-            every = atol(v);
-        } else if (strcmp(a, "--est-every") == 0 && atol(v) >= 1) {
-            est_every = atol(v);
+        } else if (strcmp(a, "--every") == 0 && cli_parse_long(v, 1, 1000000000, &n)) {
+            every = (long)n;
+        } else if (strcmp(a, "--est-every") == 0 && cli_parse_long(v, 1, 1000000000, &n)) {
+            est_every = (long)n;
         } else {
-            fprintf(stderr, "vpms-log2csv: bad option %s %s\n", a, v);
-            return 2;
+            return cli_bad_value(PROG, a, v, "ticks, >= 1");
         }
     }
     if (log_path == NULL) {
-        fprintf(stderr, "usage: vpms-log2csv LOG [--out DIR] [--prefix P] [--every N] [--est-every N]\n");
-        return 2;
+        cli_print_help(stderr, PROG, SYN, PURPOSE, OPTS);
+        return CLI_EXIT_USAGE;
     }
     char ch_out[128], ch_health[128], ch_truth[128];
     snprintf(ch_out, sizeof ch_out, "%sOUTPUT", prefix);
@@ -112,14 +126,15 @@ int main(int argc, char **argv)
     snprintf(ch_truth, sizeof ch_truth, "%sTRUTH", prefix);
     lcm_eventlog_t *log = lcm_eventlog_create(log_path, "r");
     if (log == NULL) {
-        fprintf(stderr, "vpms-log2csv: cannot read %s\n", log_path);
+        fprintf(stderr, "vpms-log2csv: cannot read %s: %s\n", log_path, strerror(errno));
         return 1;
     }
-    uint64_t n_out = 0, n_truth = 0, n_health = 0, n_bad = 0;
+    uint64_t n_out = 0, n_truth = 0, n_health = 0, n_bad = 0, n_events = 0;
     static vpms_health_msg_t hm;
     for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != NULL;
          lcm_eventlog_free_event(ev)) {
         const int len = (int)ev->datalen;
+        ++n_events;
         if (strcmp(ev->channel, ch_out) == 0) {
             vpms_output_msg_t m;
             row_t *r;
@@ -152,6 +167,16 @@ int main(int argc, char **argv)
         }
     }
     lcm_eventlog_destroy(log);
+    if (n_events == 0u) {
+        fprintf(stderr, "vpms-log2csv: %s: not an LCM log (no event found)\n", log_path);
+        return 1;
+    }
+    if (n_out == 0u) {
+        fprintf(stderr, "vpms-log2csv: %s: %llu events but no %s message (a recording of sensors only? "
+                        "replay it: vpms-bench --replay LOG --config FILE --csv DIR)\n",
+                log_path, (unsigned long long)n_events, ch_out);
+        return 1;
+    }
     if (mkdir(out_dir, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "vpms-log2csv: cannot create %s: %s\n", out_dir, strerror(errno));
         return 1;

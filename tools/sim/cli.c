@@ -120,3 +120,38 @@ void cli_progress(const char *prog, const char *what, double done, double total,
 {
     fprintf(stderr, "%s: %s %.0f/%.0f %s\n", prog, what, done, total, unit);
 }
+
+int cli_prescan(int argc, char **argv, const char *prog, const char *synopsis, const char *purpose,
+                const cli_opt_t *opts, int max_positional)
+{
+    for (int i = 1; i < argc; ++i) {
+        if (cli_std_option(argv[i], prog, synopsis, purpose, opts)) {
+            return 0;
+        }
+    }
+    int positional = 0;
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        if (a[0] != '-' || a[1] == '\0') {
+            if (++positional > max_positional) {
+                fprintf(stderr, "%s: unexpected argument '%s' (try --help)\n", prog, a);
+                return CLI_EXIT_USAGE;
+            }
+            continue;
+        }
+        const cli_opt_t *o = opts;
+        while (o != NULL && o->name != NULL && strcmp(o->name, a) != 0) {
+            ++o;
+        }
+        if (o == NULL || o->name == NULL) {
+            return cli_unknown(prog, a);
+        }
+        if (o->arg != NULL) {
+            if (i + 1 >= argc) {
+                return cli_bad_value(prog, a, NULL, o->range);
+            }
+            ++i;
+        }
+    }
+    return -1;
+}

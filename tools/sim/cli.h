@@ -61,3 +61,14 @@ int cli_bad_value(const char *prog, const char *opt, const char *value, const ch
 
 /** One progress line on stderr: "PROG: WHAT DONE/TOTAL UNIT". */
 void cli_progress(const char *prog, const char *what, double done, double total, const char *unit);
+
+/**
+ * Check a whole command line against opts before it is parsed: --help and
+ * --version anywhere are answered (exit 0); an option not in opts is an
+ * unknown option, one that takes a value (arg != NULL) and has none is
+ * reported, and more than max_positional non-option arguments are refused
+ * (all exit CLI_EXIT_USAGE), so the tool's own loop only sees known options.
+ * @return -1 to go on parsing, else the exit status.
+ */
+int cli_prescan(int argc, char **argv, const char *prog, const char *synopsis, const char *purpose,
+                const cli_opt_t *opts, int max_positional);
