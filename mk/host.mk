@@ -8,8 +8,8 @@ PREFIX  ?= /usr/local
 DESTDIR ?=
 INSTALL ?= install
 HOST_PC := $(BUILD)/vpms.pc
-HOST_BIN_TOOLS = $(sort $(TOOLS) $(LCM_PROGS) $(CAN_TOOLS) $(HOST_TOOLS))
-HOST_SCRIPTS = tools/plot_lcm.py $(HOST_PY_TOOLS)
+HOST_BIN_TOOLS = $(sort $(TOOLS) $(LCM_PROGS) $(CAN_TOOLS) $(filter-out $(BUILD)/vpms-noise,$(HOST_TOOLS)))
+HOST_SCRIPTS = tools/plot_lcm.py
 
 .PHONY: install uninstall $(HOST_PC)
 $(HOST_PC): tools/gen-pc.sh
@@ -24,13 +24,14 @@ install: $(LIB) $(HOST_BIN_TOOLS) $(HOST_PC)
 	$(INSTALL) -m 644 $(HOST_PC) $(DESTDIR)$(PREFIX)/lib/pkgconfig/vpms.pc
 	$(INSTALL) -m 755 $(HOST_BIN_TOOLS) $(DESTDIR)$(PREFIX)/bin/
 	$(INSTALL) -m 755 $(HOST_SCRIPTS) $(DESTDIR)$(PREFIX)/bin/
+	$(INSTALL) -m 755 tools/vpms_noise.py $(DESTDIR)$(PREFIX)/bin/vpms-noise
 	$(INSTALL) -m 644 $(LCM_TYPES) $(DESTDIR)$(PREFIX)/share/vpms/lcm/
 	$(INSTALL) -m 644 port/socketcan/vpms.dbc tools/requirements-plot.txt $(DESTDIR)$(PREFIX)/share/vpms/
 
 uninstall:
 	rm -f $(addprefix $(DESTDIR)$(PREFIX)/include/vpms/,$(notdir $(HDRS)))
 	rm -f $(DESTDIR)$(PREFIX)/lib/libvpms.a $(DESTDIR)$(PREFIX)/lib/pkgconfig/vpms.pc
-	rm -f $(addprefix $(DESTDIR)$(PREFIX)/bin/,$(notdir $(HOST_BIN_TOOLS) $(HOST_SCRIPTS)))
+	rm -f $(addprefix $(DESTDIR)$(PREFIX)/bin/,$(notdir $(HOST_BIN_TOOLS) $(HOST_SCRIPTS)) vpms-noise)
 	rm -rf $(DESTDIR)$(PREFIX)/share/vpms
 	-rmdir $(DESTDIR)$(PREFIX)/include/vpms 2>/dev/null
 
@@ -59,3 +60,16 @@ $(BUILD)/vpms-can-dbc: LIB = $(SIMLIB) $(BUILD)/libvpms.a
 # CLI conventions over every tool (test/host/cli.sh).
 CHECK_BUILD += $(LCM_PROGS) $(CAN_TOOLS) $(HOST_TOOLS)
 CHECK_RUN += test/host/cli.sh
+
+# ---- vpms-noise: Allan deviation noise identification (Python, pinned venv) ----
+# $(BUILD)/vpms-noise runs tools/vpms_noise.py with $(BUILD)/venv's python;
+# installed as bin/vpms-noise (needs python3 with numpy, scipy, matplotlib,
+# allantools: the pins of tools/requirements-plot.txt).
+HOST_TOOLS += $(BUILD)/vpms-noise
+all: $(BUILD)/vpms-noise
+tests: $(BUILD)/vpms-noise
+$(BUILD)/vpms-noise: tools/vpms_noise.py
+	@mkdir -p $(@D)
+	printf '#!/bin/sh\nPY="%s/venv/bin/python"; [ -x "$$PY" ] || PY=/usr/bin/python3\nexec "$$PY" "%s/tools/vpms_noise.py" "$$@"\n' "$(abspath $(BUILD))" "$(CURDIR)" > $@
+	chmod +x $@
+CHECK_RUN += test/host/noise.sh

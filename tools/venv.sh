@@ -64,7 +64,7 @@ if ! "$VENV/bin/python" -m pip check >> "$LOG" 2>&1; then
     tail -n 4 "$LOG" | sed 's/^/venv:   /' >&2
     exit 0
 fi
-if ! "$VENV/bin/python" -c 'import lcm, numpy, matplotlib; lcm.EventLog' >> "$LOG" 2>&1; then
+if ! "$VENV/bin/python" -c 'import lcm, numpy, matplotlib, allantools, scipy.optimize; lcm.EventLog' >> "$LOG" 2>&1; then
     warn "the installed packages do not import (see $LOG)"
     exit 0
 fi

@@ -24,6 +24,7 @@ vpms-can-sim|--can $NOFILE|--can $WRONG
 vpms-can-run|--can $NOFILE --duration 1|--can $WRONG --duration 1
 vpms-can-dbc|-|-
 vpms-config|--check $NOFILE|--check $WRONG
+vpms-noise|$NOFILE --out $tmp/n|$WRONG --out $tmp/n
 TAB
 
 run() { # expected-rc pattern cmd...
