@@ -73,3 +73,15 @@ $(BUILD)/vpms-noise: tools/vpms_noise.py
 	printf '#!/bin/sh\nPY="%s/venv/bin/python"; [ -x "$$PY" ] || PY=/usr/bin/python3\nexec "$$PY" "%s/tools/vpms_noise.py" "$$@"\n' "$(abspath $(BUILD))" "$(CURDIR)" > $@
 	chmod +x $@
 CHECK_RUN += test/host/noise.sh
+
+# ---- vpms-bench --replay LOG --config FILE (a recording as if from real hardware)
+# The configuration file reader (libinih) goes into libvpmscfg.a, linked first
+# by every program of LCM_LINK (redefined here with it and -linih).
+CFGLIB := $(BUILD)/libvpmscfg.a
+$(CFGLIB): $(BUILD)/obj/tools/config/cfgfile.o
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+$(BUILD)/obj/tools/config/cfgfile.o: $(CFGFILE_HDRS)
+LCM_LINK = $(CFGLIB) $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PKG_LIBS) $(INIH_LIBS) -lm
+$(BUILD)/vpms-bench: $(CFGLIB)
+CHECK_RUN += test/host/replay.sh

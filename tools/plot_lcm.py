@@ -1,5 +1,7 @@
 #!/usr/bin/env python3
-"""Figures 2-5 of tools/plot_sim.py, read straight from an LCM log.
+"""Figures 2-5 of tools/plot_sim.py, read straight from an LCM log; without
+the simulator's truth (a real recording), the outputs with their sigma, the
+health counters and the spectrum of the dynamic displacement.
 
 usage: build/venv/bin/python tools/plot_lcm.py LOG [--out DIR] [--csv DIR]
            [--prefix P] [--every N] [--est-every N] [--types DIR]
@@ -14,6 +16,13 @@ numbers printed to 9 significant digits. The figures are drawn from those very
 numbers by tools/plot_sim.py's functions, so they are the ones plot_sim.py
 draws from vpms-log2csv's CSVs. --csv DIR also writes them as DIR/outputs.csv,
 errors.csv, estimates.csv. Default --out: out/.
+
+Always drawn (truth or not): outputs.png (displacement, velocity, acceleration
+and dynamic displacement per axis with their 1-sigma bands), health.png (the
+sensors' health counters, the filters' bias sigmas, the step status) and
+psd.png (Welch power spectral density of the dynamic displacement, m^2/Hz, and
+its RMS per axis). With truth, Figs. 2-5 (errors) as well. Exit 1 only when the
+log holds no outputs.
 
 Runs in the pinned venv that tools/venv.sh makes (lcm, numpy, matplotlib from
 PyPI: tools/requirements-plot.txt); `make deps` or `make venv` creates it.
@@ -142,8 +151,10 @@ def read_log(path, vpms, prefix):
         if tick < 0 or tick > MAX_TICK:
             n_bad += 1
             continue
-        r = rows.setdefault(tick, [None, None, None])
+        r = rows.setdefault(tick, [None, None, None, None])
         r[slot] = m.filter if slot == 2 else m
+        if slot == 2:
+            r[3] = m
         n[slot] += 1
     log.close()
     return rows, n, n_bad, (ch_out, ch_health, ch_truth)
@@ -154,7 +165,7 @@ def derive_rows(rows, every, est_every):
     by vpms-log2csv's rules."""
     outs, errs, ests = [], [], []
     for tick in sorted(rows):
-        o, tr, filt = rows[tick]
+        o, tr, filt = rows[tick][:3]
         if o is None:
             continue
         t_s = o.t_us * 1e-6
@@ -199,6 +210,116 @@ def columns(header, rows):
     return {nm: np.array([float(x) for x in c]) for nm, c in zip(names, cols)}
 
 
+SENSORS = ("IMU1", "IMU2", "DS", "NS")
+COUNTERS = ("rejected_nonfinite", "rejected_range", "rejected_time", "rejected_late",
+            "rejected_gate", "rejected_full", "missing", "port_decode_errors", "port_seq_gaps",
+            "port_overflow", "port_timeouts")
+
+
+def outputs_figure(c, out):
+    """Outputs with their 1-sigma bands (no truth needed)."""
+    import matplotlib.pyplot as plt
+    step = max(1, len(c["t_s"]) // 20000)  # drawn: at most ~20000 points per curve
+    c = {k: v[::step] for k, v in c.items()}
+    t = c["t_s"]
+    fig, axs = plt.subplots(4, 3, figsize=(14, 11), sharex=True)
+    rows = (("disp", "m", "disp_sigma"), ("vel", "mps", "vel_sigma"), ("acc", "mps2", "acc_sigma"),
+            ("dyn_disp", "m", None))
+    for r, (q, u, sq) in enumerate(rows):
+        for k, a in enumerate(XYZ):
+            ax = axs[r][k]
+            y = c["%s_%s_%s" % (q, a, u)]
+            ax.plot(t, y, lw=0.6)
+            if sq is not None:
+                sg = c["%s_%s_%s" % (sq, a, u)]
+                ax.fill_between(t, y - sg, y + sg, alpha=0.3, lw=0, label="1 sigma")
+            ax.set_title("%s %s (%s)" % (q, a, u.replace("mps2", "m/s^2").replace("mps", "m/s")),
+                         fontsize=9)
+            ax.grid(True, alpha=0.3)
+    for ax in axs[-1]:
+        ax.set_xlabel("t (s)")
+    fig.suptitle("outputs (eq. 8.2, IMU1 axes) with 1-sigma bands")
+    fig.tight_layout()
+    path = os.path.join(out, "outputs.png")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def health_figure(rows, out):
+    import matplotlib.pyplot as plt
+    hs = [rows[k][3] for k in sorted(rows) if rows[k][3] is not None]
+    if not hs:
+        return None
+    hs = hs[::max(1, len(hs) // 5000)]  # drawn: at most ~5000 points per curve
+    t = np.array([h.t_us * 1e-6 for h in hs])
+    fig, axs = plt.subplots(3, 2, figsize=(13, 10))
+    for i, name in enumerate(SENSORS):
+        ax = axs[i // 2][i % 2]
+        for cn in COUNTERS:
+            y = np.array([getattr(h.sensor[i], cn) for h in hs], dtype=float)
+            if y.any():
+                ax.plot(t, y, label=cn)
+        ax.plot(t, [h.sensor[i].accepted for h in hs], "k--", lw=0.8, label="accepted")
+        ax.set_yscale("symlog")
+        ax.set_title("%s health counters (cumulative)" % name, fontsize=9)
+        ax.legend(fontsize=7)
+        ax.grid(True, alpha=0.3)
+    ax = axs[2][0]
+    for i in range(2):
+        for k, a in enumerate(XYZ):
+            ax.semilogy(t, [h.filter[i].gyro_sys_sigma[k] * RAD2DEGPH for h in hs],
+                        label="IMU%d gyro %s" % (i + 1, a))
+    ax.set_title("gyro bias 1-sigma (deg/h)", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.3)
+    ax = axs[2][1]
+    for i in range(2):
+        for k, a in enumerate(XYZ):
+            ax.semilogy(t, [h.filter[i].acc_sys_sigma[k] for h in hs], label="IMU%d acc %s" % (i + 1, a))
+    st = np.array([h.step_status for h in hs])
+    ax.set_title("accelerometer bias 1-sigma (m/s^2); step status != 0 on %d of %d ticks"
+                 % (int(np.sum(st != 0)), len(st)), fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    path = os.path.join(out, "health.png")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def psd_figure(c, out, skip_s):
+    """Welch PSD of the dynamic displacement (the high-pass output)."""
+    import matplotlib.pyplot as plt
+    from scipy.signal import welch
+    t = c["t_s"]
+    sel = t >= t[0] + skip_s
+    if np.sum(sel) < 64:
+        sel = np.ones_like(t, dtype=bool)
+    dt = np.median(np.diff(t[sel]))
+    fs = 1.0 / dt
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    summary = []
+    for a in XYZ:
+        y = c["dyn_disp_%s_m" % a][sel]
+        nper = int(min(len(y), max(256, 2 ** int(np.log2(max(len(y) // 8, 1))))))
+        f, p = welch(y - np.mean(y), fs=fs, nperseg=nper)
+        ax.loglog(f[1:], p[1:], lw=0.8, label="%s: RMS %.3g m, peak %.3g Hz" % (
+            a, float(np.std(y)), float(f[1:][np.argmax(p[1:])])))
+        summary.append((a, float(f[1:][np.argmax(p[1:])])))
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("PSD of dynamic displacement (m$^2$/Hz)")
+    ax.set_title("dynamic displacement, Welch PSD (%.0f Hz outputs, first %.0f s left out)" % (fs, skip_s))
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = os.path.join(out, "psd.png")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path, summary
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog="plot_lcm.py", description=__doc__.split("\n")[0])
     ap.add_argument("log", help="LCM log (lcm-logger)")
@@ -210,6 +331,9 @@ def main(argv):
                     help="estimates.csv every N ticks (default 100)")
     ap.add_argument("--types", default=os.path.join(ROOT, "build", "lcm", "py"),
                     help="lcm-gen -p output holding package vpms (default build/lcm/py)")
+    ap.add_argument("--psd-skip-s", type=float, default=10.0,
+                    help="leave out the first S seconds (high-pass settling) from the PSD (default 10)")
+    ap.add_argument("--version", action="version", version="plot_lcm.py (vpms) 0.2.0")
     a = ap.parse_args(argv[1:])
     if a.every < 1 or a.est_every < 1:
         ap.error("--every and --est-every must be >= 1")
@@ -226,11 +350,20 @@ def main(argv):
             write_csv(os.path.join(a.csv, "errors.csv"), ERRORS_HEADER, errs)
             write_csv(os.path.join(a.csv, "estimates.csv"), ESTIMATES_HEADER, ests)
         print("plot_lcm: wrote CSVs in %s" % a.csv)
-    if not errs or not ests:
-        sys.exit("plot_lcm: no %s: Figs. 2-5 need outputs (%s), health (%s) and the "
-                 "simulator's truth (%s) for the same ticks"
-                 % ("errors rows" if not errs else "estimates rows", chans[0], chans[1], chans[2]))
+    if not outs:
+        sys.exit("plot_lcm: no outputs in %s: the figures need outputs (%s)" % (a.log, chans[0]))
     os.makedirs(a.out, exist_ok=True)
+    oc = columns(OUTPUTS_HEADER, outs)
+    print("plot_lcm: wrote %s" % outputs_figure(oc, a.out))
+    hp = health_figure(rows, a.out)
+    if hp:
+        print("plot_lcm: wrote %s" % hp)
+    pp, peaks = psd_figure(oc, a.out, a.psd_skip_s)
+    print("plot_lcm: wrote %s (PSD peaks: %s)" % (pp, ", ".join("%s %.3g Hz" % x for x in peaks)))
+    if not errs or not ests:
+        print("plot_lcm: no simulator truth (%s) for the outputs: no error figures (Figs. 2-5)"
+              % chans[2])
+        return 0
     for p in plot_sim.plot_figures(columns(ERRORS_HEADER, errs),
                                    columns(ESTIMATES_HEADER, ests), a.out):
         print("plot_lcm: wrote %s" % p)

@@ -34,7 +34,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <lcm/eventlog.h>
 #include <lcm/lcm.h>
+
+#include "config/cfgfile.h"
+#include "vpms/align.h"
+#include "vpms/vmath.h"
+
+#define CM3X(m) ((const double (*)[3])(m))
 
 #include "can/can_run.h"
 #include "sim/cli.h"
@@ -78,6 +85,10 @@ static const cli_opt_t OPTS[] = {
     {"--start-timeout-s", "S", "s, > 0; default 30", "fail if no message arrives within this"},
     {"--output-every", "N", "ticks, 1..1000000; default 1", "publish every N-th output"},
     {"--health-every", "N", "ticks, 0..1000000; default port's", "publish health every N ticks"},
+    {"--config", "FILE", "INI file (vpms-config)", "with --replay: this configuration, alignment from the log (no simulator)"},
+    {"--align-s", "S", "s, 0.1..600; default 2", "--config: static interval at the start of the log used for alignment"},
+    {"--csv", "FILE", "path", "every output (at --output-every) as CSV, the columns of vpms-log2csv's outputs.csv"},
+    {"--out-log", "FILE", "path", "write the OUTPUT and HEALTH messages into an LCM log (for tools/plot_lcm.py)"},
     {"--check", NULL, NULL, "compare every tick with the offline simulator, bit for bit (needs --duration)"},
     {"--dump", "FILE", "path", "every tick's output and health, LCM-encoded"},
     {"--stats", "FILE", "path", "\"key value\" counters for scripts"},
@@ -115,6 +126,135 @@ static int dump_tick(FILE *f, const vpms_output_t *out, vpms_status_t st)
     }
     n = vpms_health_msg_t_encode(buf, 0, (int)sizeof buf, &hm);
     return n >= 0 && fwrite(buf, 1, (size_t)n, f) == (size_t)n;
+}
+
+/* --config: the initial alignment of both IMUs from the first align_s seconds
+ * of the log (static): levelling from each IMU's mean specific force, heading
+ * and position from the first NS sample, IMU2's lever arm from the mean DS
+ * vector. t0 is the first IMU1 sample's time stamp. */
+static int align_from_log(const char *path, const char *prefix, double align_s, vpms_config_t *cfg,
+                          vpms_nav_init_t init[2])
+{
+    char ch[4][128];
+    const char *suffix[4] = {"IMU1", "IMU2", "DS", "NS"};
+    for (int k = 0; k < 4; ++k) {
+        snprintf(ch[k], sizeof ch[k], "%s%s", prefix, suffix[k]);
+    }
+    lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
+    if (log == NULL) {
+        fprintf(stderr, "%s: cannot read %s\n", PROG, path);
+        return 0;
+    }
+    static vpms_align_acc_t acc[2];
+    vpms_align_acc_init(&acc[0]);
+    vpms_align_acc_init(&acc[1]);
+    double ds_sum[3] = {0.0, 0.0, 0.0};
+    long n_ds = 0;
+    int have_ns = 0, have_t0 = 0;
+    vpms_ns_sample_t ns;
+    int64_t t0 = 0;
+    memset(&ns, 0, sizeof ns);
+    for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != NULL;
+         lcm_eventlog_free_event(ev)) {
+        const int len = (int)ev->datalen;
+        int k = 0;
+        while (k < 4 && strcmp(ev->channel, ch[k]) != 0) {
+            ++k;
+        }
+        if (k == 4) {
+            continue;
+        }
+        int64_t t_us = 0;
+        if (k < 2) {
+            vpms_imu_msg_t m;
+            if (vpms_imu_msg_t_decode(ev->data, 0, len, &m) < 0 || m.status != 0 || !vlcm_imu_msg_finite(&m)) {
+                continue;
+            }
+            if (!have_t0 && k == 0) {
+                t0 = m.t_us;
+                have_t0 = 1;
+            }
+            t_us = m.t_us;
+            if (have_t0 && t_us <= t0 + (int64_t)(align_s * 1e6)) {
+                vpms_imu_sample_t s;
+                vlcm_imu_from_msg(&m, &s);
+                vpms_align_acc_add(&acc[k], &s);
+            }
+        } else if (k == 2) {
+            vpms_ds_msg_t m;
+            if (vpms_ds_msg_t_decode(ev->data, 0, len, &m) < 0 || m.status != 0 || !vlcm_ds_msg_finite(&m)) {
+                continue;
+            }
+            t_us = m.t_us;
+            if (have_t0 && t_us <= t0 + (int64_t)(align_s * 1e6)) {
+                for (int j = 0; j < 3; ++j) {
+                    ds_sum[j] += m.r_k2_ns_m[j];
+                }
+                ++n_ds;
+            }
+        } else {
+            vpms_ns_msg_t m;
+            if (vpms_ns_msg_t_decode(ev->data, 0, len, &m) < 0 || m.status != 0 || !vlcm_ns_msg_finite(&m)) {
+                continue;
+            }
+            t_us = m.t_us;
+            if (!have_ns) {
+                vlcm_ns_from_msg(&m, &ns);
+                have_ns = 1;
+            }
+        }
+        if (have_t0 && have_ns && t_us > t0 + (int64_t)(align_s * 1e6) + 1000000) {
+            lcm_eventlog_free_event(ev);
+            break; /* past the interval on every channel (1 s of slack) */
+        }
+    }
+    lcm_eventlog_destroy(log);
+    double f[2][3], sd[2][3];
+    if (!have_t0 || !have_ns || n_ds == 0 || vpms_align_acc_mean(&acc[0], f[0], sd[0], NULL) != VPMS_OK ||
+        vpms_align_acc_mean(&acc[1], f[1], sd[1], NULL) != VPMS_OK) {
+        fprintf(stderr, "%s: %s: alignment needs IMU1, IMU2, DS and NS samples in the first %.3g s "
+                        "(IMU1 %u, IMU2 %u, DS %ld, NS %d)\n",
+                PROG, path, align_s, acc[0].n, acc[1].n, n_ds, have_ns);
+        return 0;
+    }
+    double eye[3][3], lever[2][3];
+    vpms_m3_identity(eye);
+    for (int j = 0; j < 3; ++j) {
+        lever[0][j] = cfg->r_k1_ns_m[j];
+        lever[1][j] = cfg->r_k1_ns_m[j] + ds_sum[j] / (double)n_ds;
+    }
+    for (int i = 0; i < 2; ++i) {
+        const vpms_status_t st = vpms_align_static(&ns, f[i], CM3X(eye), lever[i], &init[i]);
+        if (st != VPMS_OK) {
+            fprintf(stderr, "%s: alignment of IMU%d failed: %s (mean |f| %.4f m/s^2: static?)\n", PROG,
+                    i + 1, vpms_status_str(st), vpms_v3_norm(f[i]));
+            return 0;
+        }
+        fprintf(stderr, "%s: IMU%d aligned from %u samples over %.3g s: mean f (%.5f, %.5f, %.5f) m/s^2, "
+                        "std (%.2g, %.2g, %.2g)\n",
+                PROG, i + 1, acc[i].n, align_s, f[i][0], f[i][1], f[i][2], sd[i][0], sd[i][1], sd[i][2]);
+    }
+    cfg->t0_us = t0;
+    return 1;
+}
+
+static void csv_header(FILE *f)
+{
+    fprintf(f, "t_s,tick,filter_updated,disp_x_m,disp_y_m,disp_z_m,vel_x_mps,vel_y_mps,vel_z_mps,"
+               "acc_x_mps2,acc_y_mps2,acc_z_mps2,dyn_disp_x_m,dyn_disp_y_m,dyn_disp_z_m,"
+               "disp_sigma_x_m,disp_sigma_y_m,disp_sigma_z_m,vel_sigma_x_mps,vel_sigma_y_mps,"
+               "vel_sigma_z_mps,acc_sigma_x_mps2,acc_sigma_y_mps2,acc_sigma_z_mps2,step_status\n");
+}
+
+static void csv_row(FILE *f, const vpms_output_t *o, vpms_status_t st)
+{
+    const double *v[7] = {o->disp_body1_m, o->vel_body1_mps, o->acc_body1_mps2, o->dyn_disp_body1_m,
+                          o->disp_sigma_m, o->vel_sigma_mps, o->acc_sigma_mps2};
+    fprintf(f, "%.9g,%llu,%d", (double)o->t_us * 1e-6, (unsigned long long)o->tick, o->filter_updated ? 1 : 0);
+    for (int i = 0; i < 7; ++i) {
+        fprintf(f, ",%.9g,%.9g,%.9g", v[i][0], v[i][1], v[i][2]);
+    }
+    fprintf(f, ",%d\n", (int)st);
 }
 
 /* --can: sensors from SocketCAN, outputs through the LCM port's publisher. */
@@ -173,6 +313,8 @@ int main(int argc, char **argv)
     long timeout_ms = 100;
     unsigned long long output_every = 1u, health_every = 0u;
     int check = 0, quiet = 0;
+    const char *config_path = NULL, *csv_path = NULL, *out_log_path = NULL;
+    double align_s = 2.0;
     const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
     if (pre >= 0) {
         return pre;
@@ -221,6 +363,14 @@ int main(int argc, char **argv)
             output_every = u;
         } else if (strcmp(a, "--health-every") == 0 && cli_parse_u64(v, &u) && u <= 1000000u) {
             health_every = u;
+        } else if (strcmp(a, "--config") == 0) {
+            config_path = v;
+        } else if (strcmp(a, "--align-s") == 0 && cli_parse_double(v, &d) && d >= 0.1 && d <= 600.0) {
+            align_s = d;
+        } else if (strcmp(a, "--csv") == 0) {
+            csv_path = v;
+        } else if (strcmp(a, "--out-log") == 0) {
+            out_log_path = v;
         } else if (strcmp(a, "--dump") == 0) {
             dump_path = v;
         } else if (strcmp(a, "--stats") == 0) {
@@ -235,6 +385,10 @@ int main(int argc, char **argv)
     }
     if (url != NULL && replay != NULL) {
         fprintf(stderr, "vpms-bench: --lcm-url and --replay exclude each other\n");
+        return 2;
+    }
+    if (config_path != NULL && (replay == NULL || check || can_iface != NULL)) {
+        fprintf(stderr, "vpms-bench: --config needs --replay (alignment from the log) and excludes --check, --can\n");
         return 2;
     }
     if (check && duration <= 0.0) {
@@ -254,10 +408,31 @@ int main(int argc, char **argv)
     }
 
     vpms_config_t cfg;
-    vpms_status_t st = sim_scenario_setup(&g_sc, preset, seed, hp_corner, correction, &cfg, &g_sys);
-    if (st != VPMS_OK) {
-        fprintf(stderr, "vpms-bench: set-up failed: %s\n", vpms_status_str(st));
-        return 1;
+    vpms_status_t st;
+    if (config_path != NULL) {
+        /* a recording as if from real hardware: no simulator anywhere */
+        char err[512];
+        vpms_nav_init_t init[2];
+        if (cfgfile_read(config_path, &cfg, err, sizeof err) != 0) {
+            fprintf(stderr, "%s: %s\n", PROG, err);
+            return 1;
+        }
+        if (!align_from_log(replay, prefix, align_s, &cfg, init)) {
+            return 1;
+        }
+        st = vpms_init(&g_sys, &cfg, &init[0], &init[1]);
+        if (st != VPMS_OK) {
+            const char *bad = NULL;
+            vpms_config_validate(&cfg, &bad);
+            fprintf(stderr, "%s: vpms_init: %s%s%s\n", PROG, vpms_status_str(st), bad ? ": " : "", bad ? bad : "");
+            return 1;
+        }
+    } else {
+        st = sim_scenario_setup(&g_sc, preset, seed, hp_corner, correction, &cfg, &g_sys);
+        if (st != VPMS_OK) {
+            fprintf(stderr, "vpms-bench: set-up failed: %s\n", vpms_status_str(st));
+            return 1;
+        }
     }
     if (check) {
         st = vlcm_ref_init(&g_ref, preset, seed, duration, hp_corner, correction);
@@ -287,10 +462,27 @@ int main(int argc, char **argv)
     }
     vlcm_channels_t ch;
     vlcm_channels_default(&ch, prefix);
-    if (replay != NULL) {
+    if (replay != NULL && out_log_path == NULL) {
         /* a replay publishes nothing back into the log */
         ch.name[4][0] = '\0';
         ch.name[5][0] = '\0';
+    }
+    lcm_t *out_lcm = NULL;
+    if (out_log_path != NULL) {
+        char out_url[4200];
+        snprintf(out_url, sizeof out_url, "file://%s?mode=w", out_log_path);
+        if ((out_lcm = lcm_create(out_url)) == NULL) {
+            fprintf(stderr, "vpms-bench: cannot write %s\n", out_log_path);
+            return 1;
+        }
+    }
+    FILE *csv = NULL;
+    if (csv_path != NULL) {
+        if ((csv = fopen(csv_path, "w")) == NULL) {
+            fprintf(stderr, "vpms-bench: cannot write %s: %s\n", csv_path, strerror(errno));
+            return 1;
+        }
+        csv_header(csv);
     }
     vpms_hal_t hal;
     st = vlcm_port_init(&g_port, lcm, &ch, &cfg, &hal);
@@ -314,7 +506,7 @@ int main(int argc, char **argv)
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
 
-    const int64_t last_tick = duration > 0.0 ? vlcm_n_ticks(preset, duration) : INT64_MAX;
+    const int64_t last_tick = duration > 0.0 ? (int64_t)llround(duration * (double)cfg.imu_rate_hz) : INT64_MAX;
     const int tmo = replay != NULL ? -1 : (int)timeout_ms;
     /* wait for the first message (live) */
     const int64_t t_start = vlcm_monotonic_us();
@@ -346,11 +538,22 @@ int main(int argc, char **argv)
             ++timed_out_ticks;
         }
         vlcm_port_tick_begin(&g_port);
+        /* --out-log: the port's publisher (the HAL's output callback and the
+         * health message) writes into the output log for this tick; samples
+         * were taken from the input before (vlcm_port_wait_tick) */
+        lcm_t *in_lcm = g_port.lcm;
+        if (out_lcm != NULL) {
+            g_port.lcm = out_lcm;
+        }
         const vpms_status_t step = vpms_run_tick(&g_sys, &hal, &out);
         if (step != VPMS_OK) {
             ++step_errors;
         }
         vlcm_port_publish_health(&g_port, &out, step);
+        g_port.lcm = in_lcm;
+        if (csv != NULL && out.tick % output_every == 0u) {
+            csv_row(csv, &out, step);
+        }
         if (replay == NULL) {
             for (uint32_t i = 0; i < g_port.n_tick_arrivals; ++i) {
                 int64_t lat = g_port.last_publish_utime - g_port.tick_arrival_us[i];
@@ -378,6 +581,13 @@ int main(int argc, char **argv)
         ++ticks;
     }
     const double run_s = (double)(vlcm_monotonic_us() - t_run0) * 1e-6;
+    if (csv != NULL && fclose(csv) != 0) {
+        fprintf(stderr, "vpms-bench: write error on %s\n", csv_path);
+        return 1;
+    }
+    if (out_lcm != NULL) {
+        lcm_destroy(out_lcm);
+    }
     if (dump != NULL && fclose(dump) != 0) {
         fprintf(stderr, "vpms-bench: write error on %s\n", dump_path);
         return 1;
