@@ -85,3 +85,14 @@ $(BUILD)/obj/tools/config/cfgfile.o: $(CFGFILE_HDRS)
 LCM_LINK = $(CFGLIB) $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PKG_LIBS) $(INIH_LIBS) -lm
 $(BUILD)/vpms-bench: $(CFGLIB)
 CHECK_RUN += test/host/replay.sh
+
+# ---- summary.json: version, git commit, configuration echo (tools/sim/run.c) ---
+# build/git-commit holds the commit (rewritten only when it changes, so run.o
+# is rebuilt then and only then).
+HOST_GIT_COMMIT := $(shell git -C $(CURDIR) rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git -C $(CURDIR) diff --quiet HEAD -- 2>/dev/null || echo -dirty)
+.PHONY: FORCE
+$(BUILD)/git-commit: FORCE
+	@mkdir -p $(@D)
+	@[ "$$(cat $@ 2>/dev/null)" = "$(HOST_GIT_COMMIT)" ] || echo "$(HOST_GIT_COMMIT)" > $@
+$(BUILD)/obj/tools/sim/run.o: $(BUILD)/git-commit
+$(BUILD)/obj/tools/sim/run.o: HOST_CPPFLAGS += -DVPMS_GIT_COMMIT=\"$(HOST_GIT_COMMIT)\"

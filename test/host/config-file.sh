@@ -48,4 +48,29 @@ printf '[system]\nds_rate_hz = 300\n' > "$tmp/rule.ini"
 out=$("$B" --check "$tmp/rule.ini" 2>&1); rc=$?
 [ "$rc" -eq 1 ] && printf '%s' "$out" | grep -q 'ds_rate_hz: breaks its rule' && ok "rule: $out" || ko "rule (rc $rc): $out"
 "$B" --check "$tmp/missing.ini" 2>/dev/null; [ $? -eq 1 ] && ok "missing file: exit 1" || ko "missing file"
+# summary.json echoes the version, the commit and the run's configuration
+S=$(dirname "$B")/vpms-sim
+if "$S" --duration 2 --quiet --out "$tmp/sim" > /dev/null && "$S" --write-config "$tmp/sim.ini" &&
+    /usr/bin/python3 - "$tmp/sim/summary.json" "$tmp/sim.ini" "$(dirname "$0")/../../include/vpms/version.h" <<'PYEOF'
+import json, re, sys
+d = json.load(open(sys.argv[1]))
+ver = re.search(r'#define VPMS_VERSION "(.*)"', open(sys.argv[3]).read()).group(1)
+assert d["vpms_version"] == ver, d["vpms_version"]
+assert re.match(r"^([0-9a-f]{7,40}(-dirty)?|unknown)$", d["git_commit"]), d["git_commit"]
+ini, sec = {}, None
+for line in open(sys.argv[2]):
+    line = line.strip()
+    if line.startswith("["):
+        sec = line[1:-1]
+    elif "=" in line and not line.startswith(";"):
+        k, v = (x.strip() for x in line.split("=", 1))
+        ini[(sec, k)] = float(v)
+echo = {(s, k): v for s, kv in d["config"].items() for k, v in kv.items()}
+assert len(echo) == 59 and echo == ini, set(echo.items()) ^ set(ini.items())
+PYEOF
+then
+    ok "summary.json: version, commit, the 59 configuration fields (= --write-config)"
+else
+    ko "summary.json echo"
+fi
 echo "config-file: $pass passed, $fail failed"

@@ -5,7 +5,14 @@
 #include <string.h>
 
 #include "sim/sim_port.h"
+#include "vpms/config_table.h"
 #include "vpms/hal.h"
+#include "vpms/version.h"
+
+/* The commit the tools were built from: -DVPMS_GIT_COMMIT="..." (mk/host.mk). */
+#ifndef VPMS_GIT_COMMIT
+#define VPMS_GIT_COMMIT "unknown"
+#endif
 #include "vpms/vmath.h"
 
 #define PI 3.14159265358979323846
@@ -130,6 +137,9 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
                                               &cfg, &g_sys);
         if (st != VPMS_OK) {
             return st;
+        }
+        if (run == 0u) {
+            res->config0 = cfg;
         }
         vpms_hal_t hal;
         st = sim_port_init(&g_port, &g_sc, end_us, &hal);
@@ -325,6 +335,8 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
         return 0;
     }
     fprintf(f, "{\n");
+    fprintf(f, "  \"vpms_version\": \"%s\",\n", vpms_version());
+    fprintf(f, "  \"git_commit\": \"%s\",\n", VPMS_GIT_COMMIT);
     fprintf(f, "  \"scenario\": \"%s\",\n", rc->preset->name);
     fprintf(f, "  \"seed\": %llu,\n", (unsigned long long)rc->seed);
     fprintf(f, "  \"runs\": %u,\n", rc->runs);
@@ -358,6 +370,24 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
                 r->growth_vel_mps[g][2], g + 1 < r->n_growth ? "," : "");
     }
     fprintf(f, "  ],\n");
-    fprintf(f, "  \"step_errors\": %u\n", r->step_errors);
+    fprintf(f, "  \"step_errors\": %u,\n", r->step_errors);
+    /* the configuration of run 0, every field, by the sections and keys of the
+     * configuration file (vpms-config) */
+    size_t n = 0;
+    const vpms_config_field_t *rows = vpms_config_fields(&n);
+    fprintf(f, "  \"config\": {");
+    const char *sec = "";
+    for (size_t k = 0; k < n; ++k) {
+        double v = 0.0;
+        vpms_config_get(&r->config0, &rows[k], &v);
+        if (strcmp(sec, rows[k].section) != 0) {
+            fprintf(f, "%s\n    \"%s\": {", k > 0 ? "}," : "", rows[k].section);
+            sec = rows[k].section;
+        } else {
+            fprintf(f, ",");
+        }
+        fprintf(f, "\"%s\": %.17g", rows[k].key, v);
+    }
+    fprintf(f, "}\n  }\n");
     return fprintf(f, "}\n") > 0 && !ferror(f);
 }

@@ -64,6 +64,7 @@ typedef struct {
     uint32_t step_errors;        /**< vpms_run_tick calls that did not return OK */
     vpms_status_t first_error;   /**< first non-OK status (VPMS_OK if none) */
     vpms_sensor_health_t health[VPMS_N_SENSORS]; /**< run 0, at the end */
+    vpms_config_t config0;       /**< the configuration of run 0 (echoed in summary.json) */
 } sim_run_result_t;
 
 /** NEES e^T P^-1 e of a 6-vector with a 6x6 symmetric positive definite P
