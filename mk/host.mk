@@ -96,3 +96,4 @@ $(BUILD)/git-commit: FORCE
 	@[ "$$(cat $@ 2>/dev/null)" = "$(HOST_GIT_COMMIT)" ] || echo "$(HOST_GIT_COMMIT)" > $@
 $(BUILD)/obj/tools/sim/run.o: $(BUILD)/git-commit
 $(BUILD)/obj/tools/sim/run.o: HOST_CPPFLAGS += -DVPMS_GIT_COMMIT=\"$(HOST_GIT_COMMIT)\"
+CHECK_RUN += test/host/dbc.sh

@@ -9,6 +9,7 @@
 
 #include "sim/cli.h"
 #include "vpms/cancodec.h"
+#include "vpms/vpms.h"
 
 static const char *const PROG = "vpms-can-dbc";
 static const char *const SYN = "> vpms.dbc";
@@ -17,11 +18,70 @@ static const char *const PURPOSE =
     "(port/socketcan/vpms.dbc is this output; make can-dbc-check compares them).";
 static const cli_opt_t OPTS[] = {{NULL, NULL, NULL, NULL}};
 
+/* Nodes: the four sensors, the vpms computer (FCU) and a monitor (recorder,
+ * ground station) that reads the outputs. */
+static const char *const NODES = "VPMS_IMU1 VPMS_IMU2 VPMS_DS VPMS_NS VPMS_FCU VPMS_MONITOR";
+static const char *g_rx = "VPMS_FCU"; /* receivers of the message being printed */
+
+/* Sender of a PDU's frames. */
+static const char *sender(unsigned k)
+{
+    switch (k) {
+    case VPMS_CAN_PDU_IMU1: return "VPMS_IMU1";
+    case VPMS_CAN_PDU_IMU2: return "VPMS_IMU2";
+    case VPMS_CAN_PDU_DS: return "VPMS_DS";
+    case VPMS_CAN_PDU_NS_PV:
+    case VPMS_CAN_PDU_NS_ATT01:
+    case VPMS_CAN_PDU_NS_ATT2: return "VPMS_NS";
+    default: return "VPMS_FCU";
+    }
+}
+
+static int is_sensor(unsigned k)
+{
+    return k <= (unsigned)VPMS_CAN_PDU_NS_ATT2;
+}
+
+/* Receivers: the FCU takes the sensors; the monitor the outputs and health;
+ * the sensors (their producer) the FLOW frames. */
+static const char *receivers(unsigned k)
+{
+    if (is_sensor(k)) {
+        return "VPMS_FCU";
+    }
+    return k == (unsigned)VPMS_CAN_PDU_FLOW ? "VPMS_IMU1,VPMS_IMU2,VPMS_DS,VPMS_NS" : "VPMS_MONITOR";
+}
+
+/* Nominal period in ms at the default configuration (vpms_config_default):
+ * sensors at their rates, outputs at each filter update, health every 10th
+ * update (port/socketcan/PROTOCOL.md); 0 for the event-driven FLOW frames. */
+static unsigned cycle_ms(unsigned k)
+{
+    vpms_config_t c;
+    vpms_config_default(&c);
+    const unsigned out_ms = 1000u * c.filter_divisor / c.imu_rate_hz;
+    switch (k) {
+    case VPMS_CAN_PDU_IMU1:
+    case VPMS_CAN_PDU_IMU2: return 1000u / c.imu_rate_hz;
+    case VPMS_CAN_PDU_DS: return 1000u / c.ds_rate_hz;
+    case VPMS_CAN_PDU_NS_PV:
+    case VPMS_CAN_PDU_NS_ATT01:
+    case VPMS_CAN_PDU_NS_ATT2: return 1000u / c.ns_rate_hz;
+    case VPMS_CAN_PDU_OUT_DV:
+    case VPMS_CAN_PDU_OUT_AD:
+    case VPMS_CAN_PDU_OUT_SIG: return out_ms;
+    case VPMS_CAN_PDU_FLOW: return 0u;
+    default: return 10u * out_ms;
+    }
+}
+
+static const char *const STATUS_VALUES = "3 \"FAULT_SATURATED\" 2 \"SATURATED\" 1 \"FAULT\" 0 \"OK\"";
+
 static void sig_scaled(const char *name, const char *mux, unsigned start, unsigned len,
                        int is_signed, const char *scale, const char *unit)
 {
-    printf(" SG_ %s%s%s : %u|%u@1%c (%s,0) [0|0] \"%s\" VPMS_RX\n", name, mux[0] ? " " : "",
-           mux, start, len, is_signed ? '-' : '+', scale, unit);
+    printf(" SG_ %s%s%s : %u|%u@1%c (%s,0) [0|0] \"%s\" %s\n", name, mux[0] ? " " : "",
+           mux, start, len, is_signed ? '-' : '+', scale, unit, g_rx);
 }
 
 static void sig(const char *name, const char *mux, unsigned start, unsigned len, int is_signed,
@@ -37,11 +97,13 @@ int main(int argc, char **argv)
         return pre;
     }
     printf("VERSION \"vpms 1\"\n\n\nNS_ :\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\tBA_DEF_DEF_\n"
-           "\tSIG_VALTYPE_\n\nBS_:\n\nBU_: VPMS_TX VPMS_RX\n\n");
+           "\tVAL_TABLE_\n\tSIG_VALTYPE_\n\nBS_:\n\nBU_: %s\n\n", NODES);
+    printf("VAL_TABLE_ VpmsSensorStatus %s ;\n\n", STATUS_VALUES);
     for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {
         const vpms_can_pdu_info_t *in = vpms_can_pdu_info(k);
         /* CAN FD: one frame per PDU */
-        printf("BO_ %u %s: %u VPMS_TX\n", (unsigned)in->id, in->name, (unsigned)in->fd_len);
+        g_rx = receivers(k);
+        printf("BO_ %u %s: %u %s\n", (unsigned)in->id, in->name, (unsigned)in->fd_len, sender(k));
         sig("crc16", "", 0, 16, 0, "");
         sig("counter", "", 16, 8, 0, "");
         sig("status", "", 24, 8, 0, "");
@@ -55,8 +117,8 @@ int main(int argc, char **argv)
         }
         printf("\n");
         /* classic CAN: the body in 6-byte chunks, multiplexed by the part index */
-        printf("BO_ %u %s_C: 8 VPMS_TX\n", (unsigned)(in->id + VPMS_CAN_CLASSIC_ID_OFFSET),
-               in->name);
+        printf("BO_ %u %s_C: 8 %s\n", (unsigned)(in->id + VPMS_CAN_CLASSIC_ID_OFFSET), in->name,
+               sender(k));
         sig("crc8", "", 0, 8, 0, "");
         sig("part", "M", 8, 4, 0, "");
         sig("counter", "", 12, 4, 0, "");
@@ -74,8 +136,19 @@ int main(int argc, char **argv)
            "frames (id + 0x400): crc8 = CRC-8/SAE-J1850 over bytes 1..7 then the frame id; the "
            "body (status, t_us, values, CRC-16) is split in 6-byte chunks by part. "
            "See port/socketcan/PROTOCOL.md.\";\n");
+    printf("CM_ BU_ VPMS_IMU1 \"IMU1, wing root (fuselage), 1 kHz\";\n"
+           "CM_ BU_ VPMS_IMU2 \"IMU2, wing tip, 1 kHz\";\n"
+           "CM_ BU_ VPMS_DS \"displacement sensor (O1->O2 in NS axes), 100 Hz\";\n"
+           "CM_ BU_ VPMS_NS \"aircraft navigation system (position, velocity, attitude), 10 Hz\";\n"
+           "CM_ BU_ VPMS_FCU \"the vpms computer: consumes the sensors, sends outputs, health, FLOW\";\n"
+           "CM_ BU_ VPMS_MONITOR \"reader of the outputs (recorder, ground station)\";\n");
     for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {
         const vpms_can_pdu_info_t *in = vpms_can_pdu_info(k);
+        if (is_sensor(k)) {
+            printf("CM_ SG_ %u status \"sensor status bits: bit0 FAULT (sample invalid, not used), bit1 "
+                   "SATURATED (informative)\";\n",
+                   (unsigned)in->id);
+        }
         printf("CM_ BO_ %u \"%s, CAN FD, %u bytes, %u doubles, %u uint32\";\n", (unsigned)in->id,
                in->name, (unsigned)in->fd_len, (unsigned)in->n_f64, (unsigned)in->n_u32);
         printf("CM_ BO_ %u \"%s, classic CAN variant, %u parts\";\n",
@@ -86,11 +159,32 @@ int main(int argc, char **argv)
            "\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\","
            "\"StandardCAN_FD\",\"ExtendedCAN_FD\";\n");
     printf("BA_DEF_ \"BusType\" STRING ;\n");
+    printf("BA_DEF_ BO_ \"GenMsgCycleTime\" INT 0 65535;\n");
+    printf("BA_DEF_ BO_ \"GenMsgSendType\" ENUM \"Cyclic\",\"Event\";\n");
     printf("BA_DEF_DEF_ \"VFrameFormat\" \"StandardCAN\";\n");
     printf("BA_DEF_DEF_ \"BusType\" \"CAN FD\";\n");
+    printf("BA_DEF_DEF_ \"GenMsgCycleTime\" 0;\n");
+    printf("BA_DEF_DEF_ \"GenMsgSendType\" \"Cyclic\";\n");
     printf("BA_ \"BusType\" \"CAN FD\";\n");
     for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {
         printf("BA_ \"VFrameFormat\" BO_ %u 14;\n", (unsigned)vpms_can_pdu_info(k)->id);
+    }
+    for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {
+        const unsigned id = (unsigned)vpms_can_pdu_info(k)->id;
+        const unsigned ms = cycle_ms(k);
+        for (int classic = 0; classic < 2; ++classic) {
+            const unsigned cid = id + (classic ? (unsigned)VPMS_CAN_CLASSIC_ID_OFFSET : 0u);
+            if (ms > 0u) {
+                printf("BA_ \"GenMsgCycleTime\" BO_ %u %u;\n", cid, ms);
+            } else {
+                printf("BA_ \"GenMsgSendType\" BO_ %u 1;\n", cid);
+            }
+        }
+    }
+    for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {
+        if (is_sensor(k)) {
+            printf("VAL_ %u status %s ;\n", (unsigned)vpms_can_pdu_info(k)->id, STATUS_VALUES);
+        }
     }
     for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {
         const vpms_can_pdu_info_t *in = vpms_can_pdu_info(k);
