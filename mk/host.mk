@@ -97,3 +97,11 @@ $(BUILD)/git-commit: FORCE
 $(BUILD)/obj/tools/sim/run.o: $(BUILD)/git-commit
 $(BUILD)/obj/tools/sim/run.o: HOST_CPPFLAGS += -DVPMS_GIT_COMMIT=\"$(HOST_GIT_COMMIT)\"
 CHECK_RUN += test/host/dbc.sh
+
+# ---- vpms-record: lossless LCM recorder (deep subscription queue) --------------
+HOST_TOOLS += $(BUILD)/vpms-record
+all: $(BUILD)/vpms-record
+tests: $(BUILD)/vpms-record
+$(BUILD)/vpms-record: tools/lcm/vpms-record.c $(LCMLIB) $(SIMLIB) $(LIB) $(HDRS)
+	$(CC) $(HOST_WARN) $(CFLAGS) $(LCM_CPPFLAGS) $< -o $@ $(LDFLAGS) $(SIMLIB) $(LIB) $(LCM_PKG_LIBS) -lm
+CHECK_RUN += test/host/record.sh

@@ -25,6 +25,7 @@ vpms-can-run|--can $NOFILE --duration 1|--can $WRONG --duration 1
 vpms-can-dbc|-|-
 vpms-config|--check $NOFILE|--check $WRONG
 vpms-noise|$NOFILE --out $tmp/n|$WRONG --out $tmp/n
+vpms-record|$NOFILE/x.lcm --start-timeout-s 1|$WRONG/x.lcm --start-timeout-s 1
 TAB
 
 run() { # expected-rc pattern cmd...
