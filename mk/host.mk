@@ -83,7 +83,7 @@ $(CFGLIB): $(BUILD)/obj/tools/config/cfgfile.o
 	rm -f $@ && $(AR) rcs $@ $^
 $(BUILD)/obj/tools/config/cfgfile.o: $(CFGFILE_HDRS)
 LCM_LINK = $(CFGLIB) $(LCMLIB) $(SIMLIB) $(LIB) $(LCM_PKG_LIBS) $(INIH_LIBS) -lm
-$(BUILD)/vpms-bench: $(CFGLIB)
+$(BUILD)/vpms-bench $(BUILD)/vpms-sim $(BUILD)/vpms-log2csv: $(CFGLIB)
 CHECK_RUN += test/host/replay.sh
 
 # ---- summary.json: version, git commit, configuration echo (tools/sim/run.c) ---

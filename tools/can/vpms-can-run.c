@@ -65,11 +65,7 @@ int main(int argc, char **argv)
             } else if (strcmp(a, "--realtime") == 0 && cli_parse_long(v, 1, 3600000000LL, &n)) {
                 o.rt_budget_us = (int64_t)n;
             } else {
-                const cli_opt_t *op = OPTS;
-                while (strcmp(op->name, a) != 0) {
-                    ++op;
-                }
-                return cli_bad_value(PROG, a, v, op->range);
+                return cli_bad_opt(PROG, OPTS, a, v);
             }
         }
     }

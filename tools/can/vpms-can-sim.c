@@ -68,11 +68,7 @@ int main(int argc, char **argv)
             } else if (strcmp(a, "--fault-repeat") == 0 && cli_parse_long(v, 0, 1000000, &n)) {
                 o.fault_repeat = (unsigned)n;
             } else {
-                const cli_opt_t *op = OPTS;
-                while (strcmp(op->name, a) != 0) {
-                    ++op;
-                }
-                return cli_bad_value(PROG, a, v, op->range);
+                return cli_bad_opt(PROG, OPTS, a, v);
             }
         }
     }

@@ -376,11 +376,7 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--stats") == 0) {
             stats_path = v;
         } else {
-            const cli_opt_t *o = OPTS;
-            while (strcmp(o->name, a) != 0) {
-                ++o;
-            }
-            return cli_bad_value(PROG, a, v, o->range);
+            return cli_bad_opt(PROG, OPTS, a, v);
         }
     }
     if (url != NULL && replay != NULL) {

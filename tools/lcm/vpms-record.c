@@ -139,11 +139,7 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--duration") == 0 && cli_parse_double(v, &d) && d > 0.0) {
             duration = d;
         } else {
-            const cli_opt_t *o = OPTS;
-            while (strcmp(o->name, a) != 0) {
-                ++o;
-            }
-            return cli_bad_value(PROG, a, v, o->range);
+            return cli_bad_opt(PROG, OPTS, a, v);
         }
     }
     if (out == NULL) {

@@ -155,3 +155,12 @@ int cli_prescan(int argc, char **argv, const char *prog, const char *synopsis, c
     }
     return -1;
 }
+
+int cli_bad_opt(const char *prog, const cli_opt_t *opts, const char *opt, const char *value)
+{
+    const cli_opt_t *o = opts;
+    while (o != NULL && o->name != NULL && strcmp(o->name, opt) != 0) {
+        ++o;
+    }
+    return cli_bad_value(prog, opt, value, (o != NULL && o->name != NULL) ? o->range : NULL);
+}

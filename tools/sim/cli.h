@@ -72,3 +72,6 @@ void cli_progress(const char *prog, const char *what, double done, double total,
  */
 int cli_prescan(int argc, char **argv, const char *prog, const char *synopsis, const char *purpose,
                 const cli_opt_t *opts, int max_positional);
+
+/** cli_bad_value with the range of opt's row in opts (cli_prescan checked it is there). */
+int cli_bad_opt(const char *prog, const cli_opt_t *opts, const char *opt, const char *value);
