@@ -26,11 +26,13 @@
 #ifndef VPMS_VPMS_H
 #define VPMS_VPMS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "vpms/status.h"
 #include "vpms/states.h"
 #include "vpms/opt.h"
+#include "vpms/version.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -53,6 +55,11 @@ extern "C" {
 #if VPMS_ATT_HIST < 2 || VPMS_ATT_HIST > 4096
 #error "VPMS_ATT_HIST must be in 2..4096"
 #endif
+
+/** The caller's ABI tag (version.h): the options these headers were compiled with. */
+#define VPMS_ABI_TAG                                                                  \
+    VPMS_ABI_TAG_OF(VPMS_VERSION_MAJOR, VPMS_VERSION_MINOR, VPMS_QUEUE_LEN, VPMS_UD_MAX_N, \
+                    VPMS_UD_MAX_Q, VPMS_UD_MAX_M)
 
 enum { VPMS_IMU1 = 0, VPMS_IMU2 = 1, VPMS_N_IMU = 2 };
 
@@ -298,7 +305,8 @@ typedef struct {
  *  VPMS_ATT_HIST).
  *  src/sys_init.c checks at compile time that the private state fits and that the
  *  reserve is not more than 4 KiB too large. */
-#define VPMS_SYSTEM_BYTES (48640u + 272u * (unsigned)VPMS_QUEUE_LEN + 72u * (unsigned)VPMS_ATT_HIST)
+#define VPMS_SYSTEM_BYTES_OF(qlen, hist) (48640u + 272u * (unsigned)(qlen) + 72u * (unsigned)(hist))
+#define VPMS_SYSTEM_BYTES VPMS_SYSTEM_BYTES_OF(VPMS_QUEUE_LEN, VPMS_ATT_HIST)
 
 /** Opaque, caller-allocated system state (FreeRTOS StaticTask_t style). */
 typedef struct {
@@ -310,15 +318,32 @@ typedef struct {
 } vpms_t;
 
 /**
- * Initialise the system. Validates cfg and both initial states first and
+ * Initialise the system (through the macro below: first the ABI check,
+ * VPMS_E_ABI). Validates cfg and both initial states first and
  * writes nothing on failure (init1 may be NULL when cfg->use_imu1 is 0).
  * @return VPMS_OK; VPMS_E_NULL; VPMS_E_CONFIG (vpms_config_validate fails);
  *         VPMS_E_NONFINITE (NaN/Inf in an initial state); VPMS_E_RANGE (an
  *         initial attitude that is not a proper rotation, or a position
  *         outside the gravity model's domain).
  */
-vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg,
-                        const vpms_nav_init_t *init1, const vpms_nav_init_t *init2);
+vpms_status_t(vpms_init)(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
+                         const vpms_nav_init_t *init2);
+
+/**
+ * vpms_init with the caller's ABI check (what the vpms_init macro calls):
+ * abi_tag and sys_size must be the library's VPMS_ABI_TAG and sizeof(vpms_t).
+ * Checked first, before any pointer is looked at.
+ * @return VPMS_E_ABI on a mismatch (nothing written, not even inside *sys);
+ *         else as vpms_init.
+ */
+vpms_status_t vpms_init_abi(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
+                            const vpms_nav_init_t *init2, uint64_t abi_tag, size_t sys_size);
+
+/** vpms_init as called by applications: checked against the options this
+ *  translation unit was compiled with (version.h). Call (vpms_init)(...) to
+ *  bypass the check (not recommended). */
+#define vpms_init(sys, cfg, init1, init2) \
+    vpms_init_abi((sys), (cfg), (init1), (init2), VPMS_ABI_TAG, sizeof(vpms_t))
 
 /**
  * Queue a sample. Samples of one sensor must come in increasing time order.
