@@ -1,0 +1,245 @@
+/* Modal tracker (src/modal.c): configuration and input checks; a noise-free
+ * free decay (the correlations are then exact sums of the poles' damped
+ * exponentials, so the whole chain FIR -> decimation -> correlation -> LS ->
+ * roots must return the analytic frequency and damping); turbulence-excited
+ * modes from tools/sim/modes against their truth (frequency 1 %, damping
+ * 0.5 percentage points, sigma consistent); flutter onset warned, constant
+ * damping not; two modes 5 % apart told apart or flagged.
+ * The long campaigns (20 runs each) are `make modal-mc`. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "modal_run.h"
+#include "vpms/modal.h"
+
+#define PI 3.14159265358979323846
+
+static vpms_modal_t trk, trk2;
+
+static void test_config(void **state)
+{
+    (void)state;
+    vpms_modal_config_t c;
+    assert_int_equal(vpms_modal_default_config(NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_modal_default_config(&c), VPMS_OK);
+    assert_int_equal(vpms_modal_init(NULL, &c), VPMS_E_NULL);
+    assert_int_equal(vpms_modal_init(&trk, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    memcpy(&trk2, &trk, sizeof trk);
+    const vpms_modal_config_t good = c;
+    vpms_modal_config_t bad[12];
+    for (int i = 0; i < 12; ++i) {
+        bad[i] = good;
+    }
+    bad[0].rate_hz = 0.0;
+    bad[1].decim = 0u;
+    bad[2].fir_taps = 120u;                    /* even */
+    bad[3].fir_taps = VPMS_MODAL_FIR_MAX + 2u;
+    bad[4].band_hi_hz = 30.0;                  /* above fs_d / 2 = 25 Hz */
+    bad[5].band_lo_hz = 20.0;                  /* above band_hi */
+    bad[6].zeta_max = 1.0;
+    bad[7].memory_s = -1.0;
+    bad[8].warn_damping = NAN;
+    bad[9].block_s = 0.1;                      /* 5 decimated samples */
+    bad[10].diff_order = 3u;
+    bad[11].decim = 2u;                        /* k0 from a 121-tap FIR leaves too few lags */
+    for (int i = 0; i < 12; ++i) {
+        assert_int_equal(vpms_modal_init(&trk, &bad[i]), VPMS_E_CONFIG);
+        assert_memory_equal(&trk, &trk2, sizeof trk);   /* untouched */
+    }
+}
+
+static void test_input_checks(void **state)
+{
+    (void)state;
+    vpms_modal_config_t c;
+    (void)vpms_modal_default_config(&c);
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    const double ok[3] = {1e-3, 2e-3, -1e-3};
+    for (int i = 0; i < 37; ++i) {
+        assert_int_equal(vpms_modal_push(&trk, ok), VPMS_OK);
+    }
+    memcpy(&trk2, &trk, sizeof trk);
+    const double bad1[3] = {NAN, 0.0, 0.0}, bad2[3] = {0.0, 0.0, INFINITY};
+    assert_int_equal(vpms_modal_push(&trk, bad1), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_modal_push(&trk, bad2), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_modal_push(&trk, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_modal_push(NULL, ok), VPMS_E_NULL);
+    vpms_modal_report_t r;
+    assert_int_equal(vpms_modal_get(&trk, &r), VPMS_OK);
+    assert_int_equal(r.n_rejected, 2);
+    assert_int_equal(r.n_valid, 0);
+    assert_int_equal(vpms_modal_get(&trk, NULL), VPMS_E_NULL);
+    /* everything but the counter is as before */
+    trk2.rep.n_rejected = 2;
+    assert_memory_equal(&trk, &trk2, sizeof trk);
+}
+
+/* Free decay of two modes along different axes (no noise): the sample
+ * correlations are exact combinations of the poles' damped exponentials
+ * (the sums over the record converge: the decay is complete), so frequency
+ * and damping come out to the precision of the arithmetic, and the
+ * directions exactly. */
+static void test_free_decay(void **state)
+{
+    (void)state;
+    vpms_modal_config_t c;
+    (void)vpms_modal_default_config(&c);
+    c.warmup_s = 0.0;
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    const double f[2] = {3.0, 7.5}, z[2] = {0.02, 0.04};
+    const double d0[3] = {0.0, 0.8, 0.6}, d1[3] = {1.0, 0.0, 0.0};
+    for (long k = 0; k < 60000; ++k) {
+        const double t = k * 1e-3;
+        double q[2];
+        for (int i = 0; i < 2; ++i) {
+            const double w = 2.0 * PI * f[i], wd = w * sqrt(1.0 - z[i] * z[i]);
+            q[i] = (i ? 0.004 : 0.01) * exp(-z[i] * w * t) * cos(wd * t + 0.3 * i);
+        }
+        const double x[3] = {d0[0] * q[0] + d1[0] * q[1], d0[1] * q[0] + d1[1] * q[1],
+                             d0[2] * q[0] + d1[2] * q[1]};
+        assert_int_equal(vpms_modal_push(&trk, x), VPMS_OK);
+    }
+    vpms_modal_report_t r;
+    assert_int_equal(vpms_modal_get(&trk, &r), VPMS_OK);
+    assert_true(r.n_valid >= 2);
+    for (int i = 0; i < 2; ++i) {
+        const vpms_modal_mode_t *o = NULL;
+        for (int j = 0; j < VPMS_MODES; ++j) {
+            if ((r.mode[j].flags & VPMS_MODAL_F_VALID) && fabs(r.mode[j].freq_hz / f[i] - 1.0) < 0.01) {
+                o = &r.mode[j];
+            }
+        }
+        assert_non_null(o);
+        assert_true(fabs(o->freq_hz / f[i] - 1.0) < 1e-6);
+        assert_true(fabs(o->damping - z[i]) < 1e-6);
+        const double *d = i ? d1 : d0;
+        assert_true(fabs(o->dir[0] * d[0] + o->dir[1] * d[1] + o->dir[2] * d[2]) > 1.0 - 1e-9);
+    }
+}
+
+static const vpms_modal_mode_t *find(const modal_result_t *res, int i)
+{
+    return res->match[i] >= 0 ? &res->rep.mode[res->match[i]] : NULL;
+}
+
+/* Three modes (2.2 Hz 1.5 %, 5.5 Hz 3 %, 9.0 Hz 2 %), turbulence only, 120 s.
+ * One seed (make modal-mc gives the rates over 20: frequency within 1 % in
+ * all runs, damping within 0.5 pp in 80-90 % of them, at the statistical
+ * limit of 120 s of data). */
+static void test_turbulence_accuracy(void **state)
+{
+    (void)state;
+    vpms_modal_config_t cfg;
+    modal_accuracy_config(&cfg);
+    modal_case_t c;
+    modal_case_three(&c, 1001, 120.0);
+    modal_result_t res;
+    assert_int_equal(modal_run(&c, &cfg, &trk, &res), 0);
+    assert_int_equal(res.rep.n_valid, 3);
+    assert_int_equal(res.rep.n_rejected, 0);
+    for (int i = 0; i < 3; ++i) {
+        const vpms_modal_mode_t *o = find(&res, i);
+        assert_non_null(o);
+        assert_true(fabs(res.f_err_rel[i]) < 0.01);
+        assert_true(fabs(res.z_err[i]) < 0.005);
+        assert_true(o->freq_sigma_hz > 0.0 && o->damping_sigma > 0.0);
+        assert_true(fabs(res.f_norm[i]) < 3.0 && fabs(res.z_norm[i]) < 3.0);
+        assert_true(res.dir_dot[i] > 0.99);
+        assert_false(o->flags & (VPMS_MODAL_F_CLOSE | VPMS_MODAL_F_SIGMA_BAD
+                                 | VPMS_MODAL_F_WARN_LOW | VPMS_MODAL_F_WARN_TREND));
+    }
+    /* sorted by frequency */
+    assert_true(res.rep.mode[0].freq_hz < res.rep.mode[1].freq_hz
+                && res.rep.mode[1].freq_hz < res.rep.mode[2].freq_hz);
+}
+
+/* Sigma consistency over 8 shorter runs (60 s): the rms of the normalised
+ * errors of the 24 frequency and 24 damping estimates is near 1. */
+static void test_sigma_consistency(void **state)
+{
+    (void)state;
+    vpms_modal_config_t cfg;
+    modal_accuracy_config(&cfg);
+    double sf = 0.0, sz = 0.0;
+    int n = 0;
+    for (int r = 0; r < 8; ++r) {
+        modal_case_t c;
+        modal_case_three(&c, 7000 + (uint64_t)r, 60.0);
+        modal_result_t res;
+        assert_int_equal(modal_run(&c, &cfg, &trk, &res), 0);
+        for (int i = 0; i < 3; ++i) {
+            assert_true(res.match[i] >= 0);
+            sf += res.f_norm[i] * res.f_norm[i];
+            sz += res.z_norm[i] * res.z_norm[i];
+            ++n;
+        }
+    }
+    sf = sqrt(sf / n);
+    sz = sqrt(sz / n);
+    print_message("sigma consistency: rms normalised error f %.2f, zeta %.2f (24 each)\n", sf, sz);
+    assert_true(sf > 0.6 && sf < 1.6);
+    assert_true(sz > 0.6 && sz < 1.6);
+}
+
+/* Flutter onset: the 8 Hz mode's damping 3 % -> 0.3 % over 120 s is warned
+ * before it reaches 0.5 %; the same at a constant 2 % raises nothing. One
+ * seed each (make modal-mc: no false warning in 20 constant runs, but the
+ * onset warned before 0.5 % in only a quarter of 20 runs). */
+static void test_flutter(void **state)
+{
+    (void)state;
+    vpms_modal_config_t cfg;
+    modal_flutter_config(&cfg);
+    modal_case_t c;
+    modal_result_t res;
+    modal_case_flutter(&c, 5007, 0.03, 0.003);
+    assert_int_equal(modal_run(&c, &cfg, &trk, &res), 0);
+    print_message("flutter: warned at t %.1f s, true damping %.2f %%\n", res.t_warn_watch,
+                  100.0 * res.zeta_at_warn);
+    assert_true(res.t_warn_watch > 0.0);
+    assert_true(res.zeta_at_warn > 0.005);
+    assert_true(res.t_warn_other < 0.0);
+    modal_case_flutter(&c, 6000, 0.02, 0.02);
+    assert_int_equal(modal_run(&c, &cfg, &trk, &res), 0);
+    assert_true(res.t_warn_watch < 0.0 && res.t_warn_other < 0.0);
+    assert_true(res.match[1] >= 0);
+    assert_true(fabs(res.z_err[1]) < 0.01);
+}
+
+/* Two modes 5 % apart (5.0 and 5.25 Hz, 1 %) on different axes: both found
+ * within 1 % of their frequencies, or the output flags them CLOSE. */
+static void test_close_modes(void **state)
+{
+    (void)state;
+    vpms_modal_config_t cfg;
+    modal_accuracy_config(&cfg);
+    modal_case_t c;
+    modal_case_close(&c, 4000);
+    modal_result_t res;
+    assert_int_equal(modal_run(&c, &cfg, &trk, &res), 0);
+    const int apart = modal_close_apart(&res);
+    assert_true(apart || res.n_close > 0);
+    assert_true(apart);   /* with this seed they are resolved */
+    assert_true(fabs(res.z_err[0]) < 0.005 && fabs(res.z_err[1]) < 0.005);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_config),
+        cmocka_unit_test(test_input_checks),
+        cmocka_unit_test(test_free_decay),
+        cmocka_unit_test(test_turbulence_accuracy),
+        cmocka_unit_test(test_sigma_consistency),
+        cmocka_unit_test(test_flutter),
+        cmocka_unit_test(test_close_modes),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
