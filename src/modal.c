@@ -344,11 +344,18 @@ static size_t solve(vpms_modal_t *m, cand_t *cand)
     double G[P * P], rhs[P * 9];
     memset(G, 0, sizeof G);
     memset(rhs, 0, sizeof rhs);
+    cplx zpow[P];                       /* z^k per basis, by repeated products */
+    for (size_t b = 0; b < nb; ++b) {
+        zpow[b] = 1.0;
+        for (size_t k = 0; k < k0; ++k) {
+            zpow[b] *= z[bidx[b]];
+        }
+    }
     for (size_t k = k0; k <= L; ++k) {
         double row[P];
         for (size_t b = 0; b < nb; ++b) {
-            const cplx zk = cpow(z[bidx[b]], (double)k);
-            row[b] = bkind[b] == 1 ? cimag(zk) : creal(zk);
+            row[b] = bkind[b] == 1 ? cimag(zpow[b]) : creal(zpow[b]);
+            zpow[b] *= z[bidx[b]];
         }
         for (size_t i = 0; i < nb; ++i) {
             for (size_t j = 0; j <= i; ++j) {
@@ -392,8 +399,11 @@ static size_t solve(vpms_modal_t *m, cand_t *cand)
             pz = pz * zi + a[k];
         }
         double gf[P], gz[P];
-        for (size_t j = 0; j < P; ++j) {
-            const cplx dz = -cpow(zi, (double)(P - 1u - j)) / dpz;  /* dz/da_(j+1) */
+        cplx zp = 1.0 / zi;                 /* z^(P-1-j) for j = P-1 .. 0 */
+        for (size_t jj = P; jj-- > 0;) {
+            const size_t j = jj;
+            zp *= zi;
+            const cplx dz = -zp / dpz;      /* dz/da_(j+1) = -z^(P-1-j) / A'(z) */
             const cplx ds = dz / zi * m->fs_d;
             const double re_sds = creal(conj(s) * ds);
             gf[j] = re_sds / (as * 2.0 * PI);
