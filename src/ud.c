@@ -6,14 +6,72 @@
 
 /* ---- argument checks ------------------------------------------------------ */
 
+/*
+ * 1 when x[0..len) are all finite. Branch-free: x - x is +0 for finite x and
+ * NaN for an infinity or NaN, so the sums stay exactly 0 unless one is not
+ * finite (no fast-math: the compiler may not fold x - x).
+ */
 static int all_finite(const double *x, size_t len)
 {
-    for (size_t i = 0; i < len; ++i) {
-        if (!isfinite(x[i])) {
-            return 0;
-        }
+    double acc0 = 0.0, acc1 = 0.0, acc2 = 0.0, acc3 = 0.0;
+    size_t i = 0;
+    for (; i + 4u <= len; i += 4u) {
+        acc0 += x[i] - x[i];
+        acc1 += x[i + 1u] - x[i + 1u];
+        acc2 += x[i + 2u] - x[i + 2u];
+        acc3 += x[i + 3u] - x[i + 3u];
     }
-    return 1;
+    for (; i < len; ++i) {
+        acc0 += x[i] - x[i];
+    }
+    return ((acc0 + acc1) + (acc2 + acc3)) == 0.0;
+}
+
+/* sum_{i < len} a[i] b[i], four partial sums (fixed order: host and target agree). */
+static inline double dot(const double *restrict a, const double *restrict b, size_t len)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    size_t i = 0;
+    for (; i + 4u <= len; i += 4u) {
+        s0 += a[i] * b[i];
+        s1 += a[i + 1u] * b[i + 1u];
+        s2 += a[i + 2u] * b[i + 2u];
+        s3 += a[i + 3u] * b[i + 3u];
+    }
+    for (; i < len; ++i) {
+        s0 += a[i] * b[i];
+    }
+    return (s0 + s1) + (s2 + s3);
+}
+
+/* s[r] += sum_{t < len} a_r[t] z[t] for three rows a_0, a_1, a_2 sharing z. */
+static void dot3_acc(const double *restrict a0, const double *restrict a1,
+                     const double *restrict a2, const double *restrict z, size_t len,
+                     double *restrict s)
+{
+    double s0 = s[0], s1 = s[1], s2 = s[2];
+    for (size_t t = 0; t < len; ++t) {
+        const double zt = z[t];
+        s0 += a0[t] * zt;
+        s1 += a1[t] * zt;
+        s2 += a2[t] * zt;
+    }
+    s[0] = s0;
+    s[1] = s1;
+    s[2] = s2;
+}
+
+/* y[i] -= s x[i], i < len (pairs: packed on the host). */
+static void axpy_neg(double *restrict y, double s, const double *restrict x, size_t len)
+{
+    size_t i = 0;
+    for (; i + 2u <= len; i += 2u) {
+        y[i] -= s * x[i];
+        y[i + 1u] -= s * x[i + 1u];
+    }
+    if (i < len) {
+        y[i] -= s * x[i];
+    }
 }
 
 static int any_negative(const double *x, size_t len)
@@ -159,7 +217,12 @@ vpms_status_t vpms_ud_cov_diag(const vpms_ud_t *f, double *diag_out)
     for (size_t j = 0; j < f->n; ++j) {
         const double *col = &ud[VPMS_UD_IDX(0u, j)];
         const double d = col[j];
-        for (size_t i = 0; i < j; ++i) {
+        size_t i = 0;
+        for (; i + 2u <= j; i += 2u) { /* pairs: packed on the host */
+            diag_out[i] += col[i] * col[i] * d;
+            diag_out[i + 1u] += col[i + 1u] * col[i + 1u] * d;
+        }
+        if (i < j) {
             diag_out[i] += col[i] * col[i] * d;
         }
         diag_out[j] = d;
@@ -203,7 +266,15 @@ vpms_status_t vpms_ud_check(const vpms_ud_t *f, size_t *bad_index)
     }
     const size_t n = f->n;
     const double *ud = f->ud;
-    for (size_t j = 0; j < n; ++j) {
+    /* Fast path: one branch-free sweep of the whole packed array (U and D are
+     * contiguous) and an O(n) sign test of D; ~2 flops per element. Only when
+     * it fails does the column-by-column search below find the first bad
+     * column (same result and order as checking every column in turn). */
+    int ok = all_finite(ud, VPMS_UD_PACKED_LEN(n));
+    for (size_t j = 0; j < n && ok; ++j) {
+        ok = ud[VPMS_UD_IDX(j, j)] >= 0.0;
+    }
+    for (size_t j = 0; j < n && !ok; ++j) {
         const double *col = &ud[VPMS_UD_IDX(0u, j)];
         if (!(col[j] >= 0.0) || !isfinite(col[j])) {
             if (bad_index != NULL) {
@@ -288,26 +359,19 @@ static void mwgs(double *restrict ud, size_t nx, double *restrict w, size_t len,
 {
     for (size_t j = nx; j-- > 0u;) {
         const double *wj = &w[j * len];
-        double dj = 0.0;
         for (size_t k = 0; k < len; ++k) {
             c[k] = wt[k] * wj[k];
-            dj += c[k] * wj[k];
         }
+        const double dj = dot(c, wj, len);
         double *colj = &ud[VPMS_UD_IDX(0u, j)];
         colj[j] = dj;
         if (dj > 0.0) {
             const double inv = 1.0 / dj;
             for (size_t i = 0; i < j; ++i) {
                 double *wi = &w[i * len];
-                double s = 0.0;
-                for (size_t k = 0; k < len; ++k) {
-                    s += wi[k] * c[k];
-                }
-                s *= inv;
+                const double s = dot(wi, c, len) * inv;
                 colj[i] = s;
-                for (size_t k = 0; k < len; ++k) {
-                    wi[k] -= s * wj[k];
-                }
+                axpy_neg(wi, s, wj, len);
             }
         } else {
             /* w_j has zero weighted norm: it carries no covariance. */
@@ -320,26 +384,164 @@ static void mwgs(double *restrict ud, size_t nx, double *restrict w, size_t len,
 
 /*
  * Agee-Turner rank-one update of the leading k x k factor:
- * U D U^T <- U D U^T + c a a^T, c >= 0. Destroys a.
+ * U D U^T <- U D U^T + c a a^T, c >= 0. Destroys a. A zero a_j leaves
+ * column j and c as they are (skipped); one division per column.
  */
 static void rank_one(double *restrict ud, size_t k, double *restrict a, double c)
 {
     for (size_t j = k; j-- > 0u && c > 0.0;) {
-        double *colj = &ud[VPMS_UD_IDX(0u, j)];
         const double s = a[j];
+        if (s == 0.0) {
+            continue;
+        }
+        double *colj = &ud[VPMS_UD_IDX(0u, j)];
         const double dj = colj[j];
-        const double dn = dj + c * s * s;
+        const double cs = c * s;
+        const double dn = dj + cs * s;
         if (dn > 0.0) {
-            const double b = c * s / dn;
-            c = c * dj / dn;
+            const double inv = 1.0 / dn;
+            const double b = cs * inv;
+            c = c * dj * inv;
             colj[j] = dn;
-            for (size_t i = 0; i < j; ++i) {
-                a[i] -= s * colj[i];
-                colj[i] += b * a[i];
+            size_t i = 0;
+            for (; i + 2u <= j; i += 2u) {
+                const double a0 = a[i] - s * colj[i];
+                const double a1 = a[i + 1u] - s * colj[i + 1u];
+                a[i] = a0;
+                a[i + 1u] = a1;
+                colj[i] += b * a0;
+                colj[i + 1u] += b * a1;
+            }
+            if (i < j) {
+                const double ai = a[i] - s * colj[i];
+                a[i] = ai;
+                colj[i] += b * ai;
             }
         }
         /* dn == 0: D(j) = 0 and a_j = 0, column j is untouched. */
     }
+}
+
+/* Row i of [A Uay + B Uy](:, j) in the order A, Bm, unit, Bb, unit (sequential). */
+typedef struct {
+    const double *col; /* column j of the packed array */
+    size_t nx, cm, cb; /* A terms, coupling Markov and constant entries above the diagonal */
+    size_t m_first, b_first;
+    int unit_m, unit_b; /* column j is itself a coupling Markov state / constant */
+} tcol_t;
+
+static void tstep_rows3(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
+                        const double *Bb, size_t nbc, size_t i, double *restrict out)
+{
+    double s[3] = { 0.0, 0.0, 0.0 };
+    const size_t nx = t->nx;
+    dot3_acc(&A[i * nx], &A[(i + 1u) * nx], &A[(i + 2u) * nx], t->col, nx, s);
+    if (t->cm > 0u || t->unit_m) {
+        const double *b0 = &Bm[i * nmc], *b1 = b0 + nmc, *b2 = b1 + nmc;
+        dot3_acc(b0, b1, b2, &t->col[t->m_first], t->cm, s);
+        if (t->unit_m) {
+            s[0] += b0[t->cm];
+            s[1] += b1[t->cm];
+            s[2] += b2[t->cm];
+        }
+    }
+    if (t->unit_b) {
+        const double *b0 = &Bb[i * nbc], *b1 = b0 + nbc, *b2 = b1 + nbc;
+        dot3_acc(b0, b1, b2, &t->col[t->b_first], t->cb, s);
+        s[0] += b0[t->cb];
+        s[1] += b1[t->cb];
+        s[2] += b2[t->cb];
+    }
+    out[0] = s[0];
+    out[1] = s[1];
+    out[2] = s[2];
+}
+
+/* s_r += M[r ld + t] zt for the nine rows r (local to tstep_col9). */
+#define ACC9(M, ld, zt)                                                            \
+    do {                                                                           \
+        s0 += (M)[0] * (zt);                                                       \
+        s1 += (M)[(ld)] * (zt);                                                    \
+        s2 += (M)[2u * (ld)] * (zt);                                               \
+        s3 += (M)[3u * (ld)] * (zt);                                               \
+        s4 += (M)[4u * (ld)] * (zt);                                               \
+        s5 += (M)[5u * (ld)] * (zt);                                               \
+        s6 += (M)[6u * (ld)] * (zt);                                               \
+        s7 += (M)[7u * (ld)] * (zt);                                               \
+        s8 += (M)[8u * (ld)] * (zt);                                               \
+    } while (0)
+
+/*
+ * Column j of A Uay + B Uy for nx = 9 (the navigation block), written over the
+ * column's nine top entries: nine accumulators in registers through the A,
+ * Bm and Bb sums (one load of the column per nine multiply-adds; x86-64 and
+ * the M7's 16 double registers hold them). Same sums, same order as
+ * tstep_rows3 / tstep_row1.
+ */
+static void tstep_col9(const tcol_t *t, const double *restrict A, const double *restrict Bm,
+                       size_t nmc, const double *restrict Bb, size_t nbc, double *restrict col)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0;
+    double s5 = 0.0, s6 = 0.0, s7 = 0.0, s8 = 0.0;
+    for (size_t l = 0; l < 9u; ++l) {
+        const double z = col[l];
+        ACC9(&A[l], 9u, z);
+    }
+    if (t->cm > 0u || t->unit_m) {
+        const double *zm = &col[t->m_first];
+        for (size_t l = 0; l < t->cm; ++l) {
+            const double z = zm[l];
+            ACC9(&Bm[l], nmc, z);
+        }
+        if (t->unit_m) {
+            ACC9(&Bm[t->cm], nmc, 1.0);
+        }
+    }
+    if (t->unit_b) {
+        const double *zb = &col[t->b_first];
+        for (size_t l = 0; l < t->cb; ++l) {
+            const double z = zb[l];
+            ACC9(&Bb[l], nbc, z);
+        }
+        ACC9(&Bb[t->cb], nbc, 1.0);
+    }
+    col[0] = s0;
+    col[1] = s1;
+    col[2] = s2;
+    col[3] = s3;
+    col[4] = s4;
+    col[5] = s5;
+    col[6] = s6;
+    col[7] = s7;
+    col[8] = s8;
+}
+#undef ACC9
+
+static double tstep_row1(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
+                         const double *Bb, size_t nbc, size_t i)
+{
+    const double *ai = &A[i * t->nx];
+    double s = 0.0;
+    for (size_t l = 0; l < t->nx; ++l) {
+        s += ai[l] * t->col[l];
+    }
+    if (t->cm > 0u || t->unit_m) {
+        const double *bi = &Bm[i * nmc];
+        for (size_t l = 0; l < t->cm; ++l) {
+            s += bi[l] * t->col[t->m_first + l];
+        }
+        if (t->unit_m) {
+            s += bi[t->cm];
+        }
+    }
+    if (t->unit_b) {
+        const double *bi = &Bb[i * nbc];
+        for (size_t l = 0; l < t->cb; ++l) {
+            s += bi[l] * t->col[t->b_first + l];
+        }
+        s += bi[t->cb];
+    }
+    return s;
 }
 
 static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
@@ -361,11 +563,7 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
         double *wi = &w[i * len];
         for (size_t k = 0; k < nx; ++k) {
             const double *colk = &ud[VPMS_UD_IDX(0u, k)];
-            double s = ai[k];
-            for (size_t l = 0; l < k; ++l) {
-                s += ai[l] * colk[l];
-            }
-            wi[k] = s;
+            wi[k] = ai[k] + dot(ai, colk, k);
         }
         for (size_t p = 0; p < q; ++p) {
             wi[nx + p] = m->gamma_a[i * q + p];
@@ -378,41 +576,34 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
         wt[nx + p] = m->q1[p];
     }
 
-    /* T-step, 2: U'ay = A Uay + [Bm Bb] Uy, column by column (Uy unit upper). */
+    /* T-step, 2: U'ay = A Uay + [Bm Bb] Uy, column by column (Uy unit upper),
+     * three rows at a time sharing the column's loads. */
     const size_t m_first = nx + m->nm - m->nmc; /* first coupling Markov state */
     const size_t m_end = nx + m->nm;
     const size_t b_first = n - m->nbc;          /* first coupling constant */
+    tcol_t tc;
+    tc.nx = nx;
+    tc.m_first = m_first;
+    tc.b_first = b_first;
     for (size_t j = nx; j < n; ++j) {
         double *colj = &ud[VPMS_UD_IDX(0u, j)];
-        for (size_t i = 0; i < nx; ++i) {
-            const double *ai = &A[i * nx];
-            double s = 0.0;
-            for (size_t l = 0; l < nx; ++l) {
-                s += ai[l] * colj[l];
-            }
-            if (j >= m_first) {
-                const double *bi = &m->phi_am[i * m->nmc];
-                const double *uj = &colj[m_first];
-                const size_t cnt = ((j < m_end) ? j : m_end) - m_first;
-                for (size_t t = 0; t < cnt; ++t) {
-                    s += bi[t] * uj[t];
-                }
-                if (j < m_end) {
-                    s += bi[cnt];
-                }
-            }
-            if (j >= b_first) {
-                const double *bi = &m->phi_ab[i * m->nbc];
-                const double *uj = &colj[b_first];
-                const size_t cnt = j - b_first;
-                for (size_t t = 0; t < cnt; ++t) {
-                    s += bi[t] * uj[t];
-                }
-                s += bi[cnt];
-            }
-            tmp[i] = s;
+        tc.col = colj;
+        tc.cm = (j >= m_first) ? ((j < m_end) ? j : m_end) - m_first : 0u;
+        tc.unit_m = (j >= m_first && j < m_end);
+        tc.cb = (j >= b_first) ? j - b_first : 0u;
+        tc.unit_b = (j >= b_first);
+        if (nx == 9u) {
+            tstep_col9(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, colj);
+            continue;
         }
-        for (size_t i = 0; i < nx; ++i) {
+        size_t i = 0;
+        for (; i + 3u <= nx; i += 3u) {
+            tstep_rows3(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, i, &tmp[i]);
+        }
+        for (; i < nx; ++i) {
+            tmp[i] = tstep_row1(&tc, A, m->phi_am, m->nmc, m->phi_ab, m->nbc, i);
+        }
+        for (i = 0; i < nx; ++i) {
             colj[i] = tmp[i];
         }
     }
@@ -432,8 +623,9 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
         double scale;
         double weight;
         if (dn > 0.0) {
-            scale = d * e / dn;
-            weight = d * qd / dn;
+            const double inv = 1.0 / dn;
+            scale = d * e * inv;
+            weight = d * qd * inv;
         } else {
             scale = 0.0;
             weight = d;
@@ -508,24 +700,16 @@ static vpms_status_t check_meas(const vpms_ud_t *f, const double *h, double r,
     return VPMS_OK;
 }
 
-/* f = U^T h, returns alpha = r + sum f_j^2 D_j; fills v = D f when v != NULL. */
-static double innov_var(const vpms_ud_t *flt, const double *h, double r,
-                        double *restrict fv, double *restrict v)
+/* f = U^T h, returns alpha = r + sum f_j^2 D_j. */
+static double innov_var(const vpms_ud_t *flt, const double *h, double r, double *restrict fv)
 {
     const double *ud = flt->ud;
     double alpha = r;
     for (size_t j = 0; j < flt->n; ++j) {
         const double *colj = &ud[VPMS_UD_IDX(0u, j)];
-        double s = h[j];
-        for (size_t i = 0; i < j; ++i) {
-            s += h[i] * colj[i];
-        }
+        const double s = h[j] + dot(h, colj, j);
         fv[j] = s;
-        const double vj = colj[j] * s;
-        if (v != NULL) {
-            v[j] = vj;
-        }
-        alpha += vj * s;
+        alpha += colj[j] * s * s;
     }
     return alpha;
 }
@@ -540,7 +724,7 @@ vpms_status_t vpms_ud_innov_var(const vpms_ud_t *f, const double *h, double r, d
     if (alpha == NULL) {
         return VPMS_E_NULL;
     }
-    *alpha = innov_var(f, h, r, work, NULL);
+    *alpha = innov_var(f, h, r, work);
     return VPMS_OK;
 }
 
@@ -559,36 +743,113 @@ vpms_status_t vpms_ud_nis(double innov, double alpha, double *nis)
     return VPMS_OK;
 }
 
-/* Bierman update with checked arguments; returns alpha. k: n, work: 2n. */
-static double bierman(vpms_ud_t *flt, const double *h, double r, double *restrict k,
-                      double *restrict work)
+/* The scalars of one Bierman column j: lambda_j and v_j = D_j f_j. */
+typedef struct {
+    double lambda, v;
+} bcol_t;
+
+/*
+ * Column j's diagonal and the running alpha (and 1 / alpha) from f_j: one
+ * division. f_j = 0 leaves D_j and alpha as they are (lambda = v = 0, the
+ * column's update then changes nothing).
+ */
+static bcol_t bierman_col(double *restrict dj, double fj, double *restrict alpha,
+                          double *restrict inv_alpha)
+{
+    bcol_t c;
+    if (fj == 0.0) {
+        c.lambda = 0.0;
+        c.v = 0.0;
+        return c;
+    }
+    c.v = *dj * fj;
+    const double inv_prev = *inv_alpha, alpha_prev = *alpha;
+    *alpha = alpha_prev + c.v * fj;
+    *inv_alpha = 1.0 / *alpha;
+    *dj *= alpha_prev * *inv_alpha;
+    c.lambda = -fj * inv_prev;
+    return c;
+}
+
+/*
+ * Bierman update with checked arguments; returns alpha. k: n. One pass over
+ * the columns, two at a time (j, j + 1): f_j, f_{j+1} = (U^T h) from the old
+ * columns in one sweep, then both columns' updates and the running gain
+ * k_i <- k_i + U(i, j) v_j in one sweep (k loaded and stored once per pair).
+ * The same operations in the same order as column after column.
+ */
+static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double *restrict k)
 {
     const size_t n = flt->n;
     double *ud = flt->ud;
-    double *fv = work;
-    double *v = work + n;
-    (void)innov_var(flt, h, r, fv, v);
-
-    double alpha = r + v[0] * fv[0];
-    ud[0] *= r / alpha;
-    k[0] = v[0];
-    for (size_t j = 1; j < n; ++j) {
-        double *colj = &ud[VPMS_UD_IDX(0u, j)];
-        const double alpha_prev = alpha;
-        const double vj = v[j];
-        alpha += vj * fv[j];
-        colj[j] *= alpha_prev / alpha;
-        const double lambda = -fv[j] / alpha_prev;
-        for (size_t i = 0; i < j; ++i) {
-            const double u = colj[i];
-            colj[i] = u + lambda * k[i];
-            k[i] += u * vj;
+    double alpha = r;
+    double inv_alpha = 1.0 / r;
+    size_t j = 0;
+    for (; j + 2u <= n; j += 2u) {
+        double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
+        double *restrict c1 = &ud[VPMS_UD_IDX(0u, j + 1u)];
+        double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0;
+        size_t i = 0;
+        for (; i + 2u <= j; i += 2u) { /* pairs: packed on the host */
+            a0 += h[i] * c0[i];
+            a1 += h[i + 1u] * c0[i + 1u];
+            b0 += h[i] * c1[i];
+            b1 += h[i + 1u] * c1[i + 1u];
         }
-        k[j] = vj;
+        if (i < j) {
+            a0 += h[i] * c0[i];
+            b0 += h[i] * c1[i];
+        }
+        const double f0 = h[j] + (a0 + a1);
+        const double f1 = h[j + 1u] + ((b0 + b1) + h[j] * c1[j]);
+        const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
+        const bcol_t q = bierman_col(&c1[j + 1u], f1, &alpha, &inv_alpha);
+        for (i = 0; i + 2u <= j; i += 2u) {
+            const double k0 = k[i], k1 = k[i + 1u];
+            const double u0 = c0[i], u1 = c0[i + 1u];
+            const double w0 = c1[i], w1 = c1[i + 1u];
+            c0[i] = u0 + p.lambda * k0;
+            c0[i + 1u] = u1 + p.lambda * k1;
+            const double m0 = k0 + u0 * p.v, m1 = k1 + u1 * p.v; /* k after column j */
+            c1[i] = w0 + q.lambda * m0;
+            c1[i + 1u] = w1 + q.lambda * m1;
+            k[i] = m0 + w0 * q.v;
+            k[i + 1u] = m1 + w1 * q.v;
+        }
+        if (i < j) {
+            const double k0 = k[i], u0 = c0[i], w0 = c1[i];
+            c0[i] = u0 + p.lambda * k0;
+            const double m0 = k0 + u0 * p.v;
+            c1[i] = w0 + q.lambda * m0;
+            k[i] = m0 + w0 * q.v;
+        }
+        const double wj = c1[j]; /* k_j after column j is v_j */
+        c1[j] = wj + q.lambda * p.v;
+        k[j] = p.v + wj * q.v;
+        k[j + 1u] = q.v;
     }
-    const double inv = 1.0 / alpha;
+    if (j < n) { /* odd n: the last column alone */
+        double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
+        const double f0 = h[j] + dot(h, c0, j);
+        const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
+        size_t i = 0;
+        for (; i + 2u <= j; i += 2u) {
+            const double u0 = c0[i], u1 = c0[i + 1u];
+            const double k0 = k[i], k1 = k[i + 1u];
+            c0[i] = u0 + p.lambda * k0;
+            c0[i + 1u] = u1 + p.lambda * k1;
+            k[i] = k0 + u0 * p.v;
+            k[i + 1u] = k1 + u1 * p.v;
+        }
+        if (i < j) {
+            const double u0 = c0[i];
+            c0[i] = u0 + p.lambda * k[i];
+            k[i] += u0 * p.v;
+        }
+        k[j] = p.v;
+    }
     for (size_t i = 0; i < n; ++i) {
-        k[i] *= inv;
+        k[i] *= inv_alpha;
     }
     return alpha;
 }
@@ -607,7 +868,7 @@ vpms_status_t vpms_ud_update_scalar(vpms_ud_t *f, const double *h, double r, dou
     if (!isfinite(innov)) {
         return VPMS_E_NONFINITE;
     }
-    const double alpha = bierman(f, h, r, k_out, work);
+    const double alpha = bierman(f, h, r, k_out);
     if (res != NULL) {
         res->alpha = alpha;
         res->nis = innov * innov / alpha;
@@ -647,7 +908,7 @@ vpms_status_t vpms_ud_update_seq(vpms_ud_t *f, size_t m, const double *h, const 
         for (size_t j = 0; j < n; ++j) {
             innov -= hi[j] * dx[j];
         }
-        const double alpha = bierman(f, hi, r[i], k, work);
+        const double alpha = bierman(f, hi, r[i], k);
         for (size_t j = 0; j < n; ++j) {
             dx[j] += k[j] * innov;
         }
