@@ -40,6 +40,7 @@ vpms_status_t vpms_modal_default_config(vpms_modal_config_t *cfg)
     cfg->sig_z_rel_max = 1.0;
     cfg->memory_s = 0.0;
     cfg->solve_every = 25u;
+    cfg->solve_in_push = 1u;
     cfg->block_s = 2.0;
     cfg->warmup_s = 10.0;
     cfg->match_rel = 0.1;
@@ -67,7 +68,7 @@ static int config_ok(const vpms_modal_config_t *c)
         && c->sig_f_rel_max > 0.0 && c->sig_f_rel_max <= 1.0
         && c->sig_z_rel_max > 0.0 && c->sig_z_rel_max <= 10.0
         && c->memory_s >= 0.0 && isfinite(c->memory_s)
-        && c->solve_every >= 1u && c->solve_every <= 1000000u
+        && c->solve_every >= 1u && c->solve_every <= 1000000u && c->solve_in_push <= 1u
         && c->block_s * fs_d >= 10.0 && c->block_s * fs_d <= 1.0e6
         && c->warmup_s >= 0.0 && isfinite(c->warmup_s)
         && c->match_rel > 0.0 && c->match_rel < 1.0
@@ -669,6 +670,8 @@ static void block_done(vpms_modal_t *m)
     m->cur_n = 0;
 }
 
+static void run_solve(vpms_modal_t *m);
+
 static void decimated(vpms_modal_t *m, const double yin[3])
 {
     double y[3];
@@ -709,15 +712,39 @@ static void decimated(vpms_modal_t *m, const double yin[3])
     if (++m->since_solve >= m->cfg.solve_every) {
         m->since_solve = 0;
         if ((double)m->n_dec / m->fs_d >= m->cfg.warmup_s && m->n_dec > (uint64_t)L) {
-            cand_t cand[VPMS_MODES];
-            const size_t nc = solve(m, cand);
-            m->rep.n_solves++;
-            if (nc == 0) {
-                m->rep.n_solve_fail++;
+            if (m->solve_due) {
+                m->rep.n_solve_late++;
             }
-            track(m, cand, nc);
+            m->solve_due = 1u;
+            if (m->cfg.solve_in_push) {
+                run_solve(m);
+            }
         }
     }
+}
+
+static void run_solve(vpms_modal_t *m)
+{
+    cand_t cand[VPMS_MODES];
+    const size_t nc = solve(m, cand);
+    m->rep.n_solves++;
+    if (nc == 0) {
+        m->rep.n_solve_fail++;
+    }
+    track(m, cand, nc);
+    m->solve_due = 0u;
+}
+
+vpms_status_t vpms_modal_solve(vpms_modal_t *m)
+{
+    if (m == NULL) {
+        return VPMS_E_NULL;
+    }
+    if (!m->solve_due) {
+        return VPMS_E_EMPTY;
+    }
+    run_solve(m);
+    return VPMS_OK;
 }
 
 vpms_status_t vpms_modal_push(vpms_modal_t *m, const double x[3])

@@ -230,6 +230,53 @@ static void test_close_modes(void **state)
     assert_true(fabs(res.z_err[0]) < 0.005 && fabs(res.z_err[1]) < 0.005);
 }
 
+/* solve_in_push 0: pushes only mark the solve due; vpms_modal_solve() run
+ * right after gives the same reports bit for bit; late solves are counted. */
+static void test_deferred_solve(void **state)
+{
+    (void)state;
+    vpms_modal_config_t c;
+    modal_accuracy_config(&c);
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    c.solve_in_push = 0u;
+    assert_int_equal(vpms_modal_init(&trk2, &c), VPMS_OK);
+    assert_int_equal(vpms_modal_solve(&trk2), VPMS_E_EMPTY);
+    assert_int_equal(vpms_modal_solve(NULL), VPMS_E_NULL);
+    modal_case_t mc;
+    modal_case_three(&mc, 77, 30.0);
+    sim_modes_t s;
+    assert_int_equal(sim_modes_init(&s, &mc.sim), 0);
+    int solved = 0;
+    for (long k = 0; k < 30000; ++k) {
+        double d[3];
+        sim_modes_step(&s);
+        sim_modes_output(&s, d, NULL, NULL);
+        assert_int_equal(vpms_modal_push(&trk, d), VPMS_OK);
+        assert_int_equal(vpms_modal_push(&trk2, d), VPMS_OK);
+        const vpms_status_t st = vpms_modal_solve(&trk2);
+        assert_true(st == VPMS_OK || st == VPMS_E_EMPTY);
+        solved += st == VPMS_OK;
+    }
+    vpms_modal_report_t a, b;
+    assert_int_equal(vpms_modal_get(&trk, &a), VPMS_OK);
+    assert_int_equal(vpms_modal_get(&trk2, &b), VPMS_OK);
+    assert_int_equal(solved, (int)a.n_solves);
+    assert_true(a.n_solves > 30);
+    assert_memory_equal(&a, &b, sizeof a);
+    /* not solving in time: counted, one solve catches up */
+    for (long k = 0; k < 2000; ++k) {
+        double d[3];
+        sim_modes_step(&s);
+        sim_modes_output(&s, d, NULL, NULL);
+        assert_int_equal(vpms_modal_push(&trk2, d), VPMS_OK);
+    }
+    assert_int_equal(vpms_modal_solve(&trk2), VPMS_OK);
+    assert_int_equal(vpms_modal_solve(&trk2), VPMS_E_EMPTY);
+    assert_int_equal(vpms_modal_get(&trk2, &b), VPMS_OK);
+    assert_int_equal(b.n_solve_late, 3);    /* 4 fell due in 2 s, 3 found one pending */
+    assert_int_equal(b.n_solves, a.n_solves + 1u);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -240,6 +287,7 @@ int main(void)
         cmocka_unit_test(test_sigma_consistency),
         cmocka_unit_test(test_flutter),
         cmocka_unit_test(test_close_modes),
+        cmocka_unit_test(test_deferred_solve),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

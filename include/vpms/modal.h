@@ -61,9 +61,10 @@
  *     reported within match_rel of it (the two may be one unresolved pair).
  *
  * Cost: per push, a ring-buffer store; per decimated sample the FIR (3 x taps)
- * and the correlation update (9 (VPMS_MODAL_LAGS + 1) multiply-adds); the solve
- * is O(VPMS_MODAL_LAGS^2 + VPMS_MODAL_LAGS p^2) and runs once every
- * solve_every decimated samples (inside the push that completes it).
+ * and the correlation update (10 (VPMS_MODAL_LAGS + 1) multiply-adds); the
+ * solve is O(VPMS_MODAL_LAGS (p^2 + VPMS_MODAL_BLOCKS)) plus the roots and
+ * runs once every solve_every decimated samples, inside the push that makes
+ * it due or (solve_in_push 0) in vpms_modal_solve().
  * Static memory only (the object holds everything), no heap, no recursion,
  * bounded loops.
  */
@@ -140,6 +141,10 @@ typedef struct {
     double sig_z_rel_max;  /**< ... and damping_sigma / damping below this, (0, 10] */
     double memory_s;       /**< correlation memory (s): exponential time constant; 0: no forgetting */
     uint32_t solve_every;  /**< decimated samples between solves, >= 1 */
+    uint32_t solve_in_push;/**< 1: the push that makes a solve due runs it (one long tick);
+                                0: it only marks it due, the caller runs vpms_modal_solve()
+                                from a lower-priority context that never runs concurrently
+                                with a push (real time: keeps the 1 kHz tick short) */
     double block_s;        /**< initial batch-means block length (s), >= 10 / fs_d; doubles when
                                 VPMS_MODAL_BLOCKS blocks are full */
     double warmup_s;       /**< no modes reported before this much data (s), >= 0 */
@@ -172,7 +177,10 @@ typedef struct {
     uint32_t n_valid;      /**< slots holding a mode */
     uint32_t n_solves;     /**< solves so far */
     uint32_t n_rejected;   /**< input samples rejected (non-finite), never used */
-    uint32_t n_solve_fail; /**< solves that produced no usable fit (singular, no roots) */
+    uint32_t n_solve_fail; /**< solves that found no mode (singular fit, no significant pole) */
+    uint32_t n_solve_late; /**< solves that fell due while the previous one was still pending
+                                (solve_in_push 0: vpms_modal_solve() not called in time;
+                                the pending one then uses the newer data) */
     uint32_t warn;         /**< OR of the modes' WARN flags */
     vpms_modal_mode_t mode[VPMS_MODES]; /**< slots, valid ones first, by frequency */
 } vpms_modal_report_t;
@@ -194,6 +202,7 @@ typedef struct {
     double R[3][3][VPMS_MODAL_LAGS + 1];
     uint32_t k0;                    /**< first lag clear of the FIR (decimated samples) */
     uint32_t since_solve;
+    uint32_t solve_due;             /**< a solve is pending (solve_in_push 0) */
     /* batch means of the trace correlation (sigma) */
     double blk_S[VPMS_MODAL_BLOCKS][VPMS_MODAL_LAGS + 1]; /**< weighted sums per completed block */
     double blk_W[VPMS_MODAL_BLOCKS];                       /**< weighted sample counts */
@@ -237,6 +246,13 @@ vpms_status_t vpms_modal_init(vpms_modal_t *m, const vpms_modal_config_t *cfg);
  *         n_rejected, nothing else changes).
  */
 vpms_status_t vpms_modal_push(vpms_modal_t *m, const double x[3]);
+
+/**
+ * @brief Run the pending solve (solve_in_push 0; with 1 there is never one
+ *        pending). Cost: see modal_solve_instr in make bench.
+ * @return VPMS_OK (solved, report updated); VPMS_E_NULL; VPMS_E_EMPTY (none due).
+ */
+vpms_status_t vpms_modal_solve(vpms_modal_t *m);
 
 /**
  * @brief Copy the report of the last solve.

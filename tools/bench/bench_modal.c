@@ -4,6 +4,8 @@
  *                      of the three-mode case (after 15 s of warm-up), solves
  *                      (every 0.5 s) included
  *   modal_solve_instr  the one push that completes a solve (the worst tick)
+ *   modal_push_instr   mean per push with solve_in_push 0 (the 1 kHz context's
+ *                      share when vpms_modal_solve() runs in a lower-priority task)
  * Budget (issue 14): <= 10 % of the real-time issue's 24,000 instructions mean
  * per tick, i.e. 2,400.
  */
@@ -30,7 +32,7 @@ __attribute__((noinline)) void bench_measured(int bench_case, long iters)
     }
 }
 
-static void setup(void)
+static void setup(int deferred)
 {
     modal_case_t c;
     modal_case_three(&c, 1000, (double)(WARM + MEAS) / FS);
@@ -44,6 +46,7 @@ static void setup(void)
     }
     vpms_modal_config_t cfg;
     modal_accuracy_config(&cfg);
+    cfg.solve_in_push = deferred ? 0u : 1u;
     if (vpms_modal_init(&trk, &cfg) != VPMS_OK) {
         exit(1);
     }
@@ -54,6 +57,7 @@ int main(int argc, char **argv)
     if (argc > 1 && strcmp(argv[1], "--list") == 0) {
         printf("modal_tick_instr 0 %d\n", MEAS);
         printf("modal_solve_instr 1 1\n");
+        printf("modal_push_instr 2 %d\n", MEAS);
         return 0;
     }
     if (argc > 1 && strcmp(argv[1], "--report") == 0) {
@@ -61,13 +65,13 @@ int main(int argc, char **argv)
         return 0;
     }
     const int bench_case = argc > 1 ? atoi(argv[1]) : 0;
-    setup();
+    setup(bench_case == 2);
     long k = 0;
     for (; k < WARM; ++k) {
         (void)vpms_modal_push(&trk, data[k]);
     }
-    if (bench_case == 0) {
-        bench_measured(0, MEAS);
+    if (bench_case == 0 || bench_case == 2) {
+        bench_measured(bench_case, MEAS);
     } else {
         /* advance to the push that completes the next solve */
         const uint32_t before = trk.rep.n_solves;
