@@ -265,7 +265,7 @@ static size_t solve(vpms_modal_t *m, cand_t *cand)
     const size_t kfirst = P + k0;
     const size_t nk = (size_t)L - kfirst + 1u;
     const double inv_s1 = 1.0 / m->s1;
-    double rt[L + 1];
+    double *const rt = m->scr_rt;
     for (size_t k = 0; k <= L; ++k) {
         rt[k] = (m->R[0][0][k] + m->R[1][1][k] + m->R[2][2][k]) * inv_s1;
     }
@@ -274,8 +274,9 @@ static size_t solve(vpms_modal_t *m, cand_t *cand)
     }
     const double sc = 1.0 / rt[0];
     /* Normal equations of r(k) + sum a_i r(k-i) = 0. */
-    double Mn[P * P], Mf[P * P], g[P];
-    memset(Mn, 0, sizeof Mn);
+    double *const Mn = m->scr_mn, *const Mf = m->scr_mf;
+    double g[P];
+    memset(Mn, 0, sizeof m->scr_mn);
     memset(g, 0, sizeof g);
     for (size_t k = kfirst; k <= L; ++k) {
         for (size_t i = 0; i < P; ++i) {
@@ -287,7 +288,7 @@ static size_t solve(vpms_modal_t *m, cand_t *cand)
         }
     }
     sym_ridge(Mn, P);
-    memcpy(Mf, Mn, sizeof Mf);
+    memcpy(Mf, Mn, sizeof m->scr_mf);
     double a[P];
     memcpy(a, g, sizeof a);
     if (chol_solve(Mf, P, a, 1u) != 0) {
@@ -342,9 +343,9 @@ static size_t solve(vpms_modal_t *m, cand_t *cand)
             }
         }
     }
-    double G[P * P], rhs[P * 9];
-    memset(G, 0, sizeof G);
-    memset(rhs, 0, sizeof rhs);
+    double *const G = m->scr_g, *const rhs = m->scr_rhs;
+    memset(G, 0, sizeof m->scr_g);
+    memset(rhs, 0, sizeof m->scr_rhs);
     cplx zpow[P];                       /* z^k per basis, by repeated products */
     for (size_t b = 0; b < nb; ++b) {
         zpow[b] = 1.0;
@@ -416,11 +417,11 @@ static size_t solve(vpms_modal_t *m, cand_t *cand)
             hv[j * 2] = gf[j];
             hv[j * 2 + 1] = gz[j];
         }
-        memcpy(Mf, Mn, sizeof Mf);
+        memcpy(Mf, Mn, sizeof m->scr_mf);
         double var[2] = {DNAN, DNAN};
         if (chol_solve(Mf, P, hv, 2u) == 0) {
             for (int q = 0; q < 2; ++q) {
-                double w[NK_MAX];
+                double *const w = m->scr_w;
                 for (size_t k = kfirst; k <= L; ++k) {
                     double s2 = 0.0;
                     for (size_t i = 0; i < P; ++i) {

@@ -209,7 +209,12 @@ typedef struct {
     uint32_t n_blk;
     double cur_S[VPMS_MODAL_LAGS + 1];
     uint32_t cur_n, blk_len;
-    double scr_e[VPMS_MODAL_BLOCKS][VPMS_MODAL_LAGS + 1];  /**< solve scratch */
+    /* solve scratch (static, keeps the stack small) */
+    double scr_e[VPMS_MODAL_BLOCKS][VPMS_MODAL_LAGS + 1];
+    double scr_rt[VPMS_MODAL_LAGS + 1];
+    double scr_mn[VPMS_MODAL_P * VPMS_MODAL_P], scr_mf[VPMS_MODAL_P * VPMS_MODAL_P];
+    double scr_g[VPMS_MODAL_P * VPMS_MODAL_P], scr_rhs[VPMS_MODAL_P * 9];
+    double scr_w[VPMS_MODAL_LAGS + 1];
     uint64_t n_in;                  /**< accepted input samples */
     /* slots */
     uint32_t miss[VPMS_MODES];
