@@ -6,3 +6,11 @@
 .PHONY: modal-mc
 modal-mc: $(BUILD)/vpms-modal-mc
 	$(BUILD)/vpms-modal-mc 20
+
+# The campaign plus time series of one flutter and one three-mode run and
+# their plots (frequency and damping against time, sigma bands, truth).
+.PHONY: modal-plot
+modal-plot: $(BUILD)/vpms-modal-mc
+	@mkdir -p $(BUILD)/modal
+	$(BUILD)/vpms-modal-mc 20 $(BUILD)/modal
+	$(PYTHON) tools/plot_modal.py $(BUILD)/modal

@@ -1,6 +1,9 @@
 /*
  * vpms-modal-mc: Monte Carlo of the modal tracker (issue 14), `make modal-mc`.
- * Usage: vpms-modal-mc [RUNS]   (default 20 per campaign)
+ * Usage: vpms-modal-mc [RUNS [CSV_DIR]]   (default 20 per campaign)
+ *   CSV_DIR: the first flutter-onset run and the first three-mode run as time
+ *   series (flutter.csv, three.csv; columns in tools/sim/modal_run.h) for
+ *   tools/plot_modal.py
  * Campaigns (tools/sim/modal_run.h), 120 s each, turbulence only:
  *   three     2.2 Hz 1.5 %, 5.5 Hz 3 %, 9.0 Hz 2 %
  *   corners   2 Hz 1 % + 10 Hz 5 %, and 2 Hz 5 % + 10 Hz 1 %
@@ -84,12 +87,49 @@ static void campaign(const char *name, const modal_case_t *proto, int runs, uint
     }
 }
 
+static int write_series(const char *dir)
+{
+    char path[4096];
+    vpms_modal_config_t cfg;
+    modal_result_t res;
+    modal_case_t c;
+    snprintf(path, sizeof path, "%s/flutter.csv", dir);
+    FILE *f = fopen(path, "w");
+    if (f == NULL) {
+        perror(path);
+        return 0;
+    }
+    modal_flutter_config(&cfg);
+    modal_case_flutter(&c, 5000, 0.03, 0.003);
+    c.csv = f;
+    (void)modal_run(&c, &cfg, &trk, &res);
+    fclose(f);
+    snprintf(path, sizeof path, "%s/three.csv", dir);
+    f = fopen(path, "w");
+    if (f == NULL) {
+        perror(path);
+        return 0;
+    }
+    modal_accuracy_config(&cfg);
+    modal_case_three(&c, 1000, 120.0);
+    c.csv = f;
+    (void)modal_run(&c, &cfg, &trk, &res);
+    fclose(f);
+    printf("modal-mc: time series in %s/flutter.csv, %s/three.csv\n", dir, dir);
+    return 1;
+}
+
 int main(int argc, char **argv)
 {
     const int runs = argc > 1 ? atoi(argv[1]) : 20;
     if (runs < 1) {
-        fprintf(stderr, "usage: vpms-modal-mc [RUNS]\n");
+        fprintf(stderr, "usage: vpms-modal-mc [RUNS [CSV_DIR]]\n");
         return 2;
+    }
+    if (argc > 2) {
+        if (!write_series(argv[2])) {
+            return 1;
+        }
     }
     printf("modal tracker Monte Carlo, %d runs per campaign, 120 s each, VPMS_MODES %d\n", runs, VPMS_MODES);
     printf("                         |       | frequency (%% of f)                 | damping (percentage points)       |\n");

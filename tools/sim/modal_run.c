@@ -37,6 +37,11 @@ int modal_run(const modal_case_t *c, const vpms_modal_config_t *cfg, vpms_modal_
     const long n = (long)(c->duration_s * c->sim.rate_hz + 0.5);
     const long poll = (long)(0.1 * c->sim.rate_hz + 0.5);
     const double fw = c->watch >= 0 ? c->sim.mode[c->watch].freq_hz : 0.0;
+    const long csv_every = (long)(0.5 * c->sim.rate_hz + 0.5);
+    if (c->csv != NULL) {
+        fprintf(c->csv, "t_s,mode,freq_true_hz,damping_true,freq_hz,freq_sigma_hz,damping,"
+                        "damping_sigma,trend_per_s,projected_damping,flags\n");
+    }
     for (long k = 1; k <= n; ++k) {
         double d[3];
         sim_modes_step(&s);
@@ -47,6 +52,21 @@ int modal_run(const modal_case_t *c, const vpms_modal_config_t *cfg, vpms_modal_
             }
         }
         (void)vpms_modal_push(work, d);
+        if (c->csv != NULL && k % csv_every == 0) {
+            vpms_modal_report_t rep;
+            (void)vpms_modal_get(work, &rep);
+            const double t = sim_modes_time(&s);
+            for (unsigned i = 0; i < c->sim.n; ++i) {
+                const int j = nearest(&rep, c->sim.mode[i].freq_hz);
+                const vpms_modal_mode_t *o = j >= 0 ? &rep.mode[j] : NULL;
+                fprintf(c->csv, "%.3f,%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u\n", t, i,
+                        c->sim.mode[i].freq_hz, sim_modes_damping(&s, i, t),
+                        o ? o->freq_hz : NAN, o ? o->freq_sigma_hz : NAN,
+                        o ? o->damping : NAN, o ? o->damping_sigma : NAN,
+                        o ? o->trend_per_s : NAN, o ? o->projected_damping : NAN,
+                        o ? (unsigned)o->flags : 0u);
+            }
+        }
         if (k % poll == 0) {
             vpms_modal_report_t rep;
             (void)vpms_modal_get(work, &rep);

@@ -7,6 +7,8 @@
 #ifndef VPMS_SIM_MODAL_RUN_H
 #define VPMS_SIM_MODAL_RUN_H
 
+#include <stdio.h>
+
 #include "modes.h"
 #include "vpms/modal.h"
 
@@ -19,6 +21,9 @@ typedef struct {
     double duration_s;        /**< run length (s) */
     double noise_m;           /**< white measurement noise per axis (m, 1 sigma; 0: none) */
     int watch;                /**< truth mode whose warning is timed (-1: none) */
+    FILE *csv;                /**< every 0.5 s one row per truth mode (header first), or NULL:
+                                   t_s,mode,freq_true_hz,damping_true,freq_hz,freq_sigma_hz,
+                                   damping,damping_sigma,trend_per_s,projected_damping,flags */
 } modal_case_t;
 
 typedef struct {
