@@ -4,7 +4,11 @@
  *   vpms-sim [--scenario paper|tactical] [--seed S] [--duration T] [--runs N]
  *            [--correction closed|open] [--out DIR] [--hp-corner HZ] [--quiet]
  *            [--lcm URL [--speed X] [--no-truth]] [--can IFACE]
+ *            [--fault KIND:T0:DUR[:ARG]]...
  *
+ * --fault (repeatable, issue 10) corrupts the sample stream between the sensor
+ * models and the pushes (tools/sim/fault.h; --help lists the kinds), offline
+ * and with --can (the frames carry the faulty samples); not with --lcm.
  * With --lcm the scenario's sensor samples (and truth) are streamed over LCM,
  * paced at X times real time (default 1), for vpms-bench; nothing is written.
  * With --can the sensor frames go on a SocketCAN bus (port/socketcan/PROTOCOL.md),
@@ -39,8 +43,9 @@ static void usage(FILE *f)
             "usage: vpms-sim [--scenario paper|tactical] [--seed S] [--duration T]\n"
             "                [--runs N] [--correction closed|open] [--out DIR]\n"
             "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X] [--no-truth]]\n"
-            "                [--can IFACE]\n"
+            "                [--can IFACE] [--fault KIND:T0:DUR[:ARG]]...\n"
             "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
+    sim_fault_help(f);
 }
 
 
@@ -142,6 +147,8 @@ int main(int argc, char **argv)
     double speed = 1.0;
     int quiet = 0;
     int truth = 1;
+    static sim_fault_t faults[SIM_MAX_FAULTS];
+    unsigned n_faults = 0;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
@@ -187,6 +194,17 @@ int main(int argc, char **argv)
             out_dir = v;
         } else if (strcmp(a, "--lcm") == 0) {
             lcm_url = v;
+        } else if (strcmp(a, "--fault") == 0) {
+            char err[256];
+            if (n_faults >= SIM_MAX_FAULTS) {
+                fprintf(stderr, "vpms-sim: at most %d faults\n", SIM_MAX_FAULTS);
+                return 2;
+            }
+            if (!sim_fault_parse(v, &faults[n_faults], err, sizeof err)) {
+                fprintf(stderr, "vpms-sim: %s\n", err);
+                return 2;
+            }
+            ++n_faults;
         } else if (strcmp(a, "--can") == 0) {
             can_iface = v;
         } else if (strcmp(a, "--speed") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
@@ -198,6 +216,8 @@ int main(int argc, char **argv)
         }
     }
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
+    rc.faults = faults;
+    rc.n_faults = n_faults;
     rc.progress = quiet ? 0 : (isatty(fileno(stderr)) ? 1 : 2);
     if (can_iface != NULL) {
         can_sim_opts_t co;
@@ -206,6 +226,8 @@ int main(int argc, char **argv)
         co.seed = rc.seed;
         co.duration_s = rc.duration_s;
         co.window_ticks = 40; /* paced by the consumer's FLOW frames */
+        co.faults = faults;
+        co.n_faults = n_faults;
         return can_sim_stream(can_iface, &co, stdout);
     }
     if (lcm_url != NULL) {
@@ -219,6 +241,10 @@ int main(int argc, char **argv)
         sc.speed = speed;
         sc.truth = truth;
         sc.progress = !quiet;
+        if (n_faults > 0u) {
+            fprintf(stderr, "vpms-sim: --fault is not applied to --lcm streams\n");
+            return 2;
+        }
         lcm_t *lcm = lcm_create(lcm_url);
         if (lcm == NULL) {
             fprintf(stderr, "vpms-sim: cannot open LCM %s\n", lcm_url);
@@ -278,6 +304,22 @@ int main(int argc, char **argv)
         return 1;
     }
     print_table(&rc, &res);
+    if (n_faults > 0u) {
+        static const char *const sname[VPMS_N_SENSORS] = { "IMU1", "IMU2", "DS", "NS" };
+        printf("\nfaults injected (run 0):\n");
+        for (unsigned j = 0; j < n_faults; ++j) {
+            char spec[128];
+            sim_fault_format(&faults[j], spec, sizeof spec);
+            printf("  %-32s %llu sample(s) hit\n", spec, (unsigned long long)res.fault_injected[j]);
+        }
+        printf("health at the end (run 0): accepted nonfinite range time late gate full missing\n");
+        for (int k = 0; k < VPMS_N_SENSORS; ++k) {
+            const vpms_sensor_health_t *h = &res.health[k];
+            printf("  %-4s %9u %9u %5u %5u %4u %6u %4u %7u\n", sname[k], h->accepted,
+                   h->rejected_nonfinite, h->rejected_range, h->rejected_time, h->rejected_late,
+                   h->rejected_gate, h->rejected_full, h->missing);
+        }
+    }
     const double wall = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     const double simulated = rc.duration_s * (double)rc.runs;
     printf("\nspeed: %.1f s simulated in %.2f s wall: %.0fx real time\n", simulated, wall,

@@ -40,6 +40,10 @@ vpms_status_t can_sim_init(can_sim_t *p, const can_sim_opts_t *o)
     p->period_us = (int64_t)(1000000u / pr->imu_rate_hz);
     p->n_ticks = (int64_t)llround(o->duration_s * (double)pr->imu_rate_hz);
     st = sim_port_init(&p->port, &p->sc, p->n_ticks * p->period_us, &p->hal);
+    if (st == VPMS_OK && o->n_faults > 0u) {
+        const vpms_hal_t port_hal = p->hal;
+        st = sim_fault_hal_init(&p->fh, &port_hal, pr, o->faults, o->n_faults, o->seed, &p->hal);
+    }
     vpms_can_tx_init(&p->tx);
     return st;
 }

@@ -13,6 +13,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "sim/fault.h"
 #include "sim/scenario.h"
 #include "sim/sim_port.h"
 #include "socketcan/can_runner.h"
@@ -29,6 +30,9 @@ typedef struct {
     unsigned fault_crc;       /**< corrupt the CRC of this many IMU1 frames */
     unsigned fault_repeat;    /**< send this many IMU2 frames twice (stale repetition) */
     int fault_errframes;      /**< inject bus-off, error-passive and overflow error frames */
+    const sim_fault_t *faults;/**< sample faults (sim/fault.h) applied before encoding; the
+                                   frames then carry them (NaN and stamps are sent bit-exact) */
+    unsigned n_faults;
 } can_sim_opts_t;
 
 typedef struct {
@@ -36,6 +40,7 @@ typedef struct {
     sim_scenario_t sc;
     sim_port_t port;
     vpms_hal_t hal;
+    sim_fault_hal_t fh;
     vpms_can_tx_t tx;
     int64_t k, n_ticks, period_us;
     uint64_t frames;

@@ -15,6 +15,7 @@
 static vpms_t g_sys;
 static sim_scenario_t g_sc;
 static sim_port_t g_port;
+static sim_fault_hal_t g_fault;
 
 void sim_run_config_default(sim_run_config_t *rc)
 {
@@ -136,6 +137,13 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         if (st != VPMS_OK) {
             return st;
         }
+        if (rc->n_faults > 0u) {
+            const vpms_hal_t port_hal = hal;
+            st = sim_fault_hal_init(&g_fault, &port_hal, p, rc->faults, rc->n_faults, seed, &hal);
+            if (st != VPMS_OK) {
+                return st;
+            }
+        }
         /* per-run accumulators */
         double s_disp[3] = {0}, s_dyn[3] = {0}, s_vel[3] = {0}, s_acc[3] = {0};
         double s_dsig[3] = {0}, s_vsig[3] = {0};
@@ -153,6 +161,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             const int64_t t_us = k * period_us;
             sim_port_set_time(&g_port, t_us);
             st = vpms_run_tick(&g_sys, &hal, &out);
+            const vpms_status_t step_st = st;
             if (st != VPMS_OK) {
                 ++res->step_errors;
                 if (res->first_error == VPMS_OK) {
@@ -193,6 +202,9 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             }
             if (k % (int64_t)p->filter_divisor != 0) {
                 continue;
+            }
+            if (rc->update_hook != NULL) {
+                rc->update_hook(rc->hook_ctx, run, &out, &tr, step_st);
             }
             double ed[3], ey[3], ev[3], ea[3];
             vpms_v3_sub(out.disp_body1_m, tr.disp_body1_m, ed);
@@ -287,6 +299,9 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         }
         if (run == 0u) {
             memcpy(res->health, out.health, sizeof res->health);
+            for (unsigned j = 0; j < rc->n_faults && j < SIM_MAX_FAULTS; ++j) {
+                res->fault_injected[j] = g_fault.injected[j];
+            }
         }
     }
     const double nr = (double)rc->runs;

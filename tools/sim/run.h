@@ -24,6 +24,7 @@
 
 #include "vpms/vpms.h"
 #include "sim/scenario.h"
+#include "sim/fault.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -43,6 +44,14 @@ typedef struct {
     FILE *estimates_csv;         /**< run 0 bias estimates at 10 Hz, or NULL */
     int progress;                /**< 0 none; 1 "\\r" line on stderr each simulated
                                       second (a terminal); 2 a line every 30 s (a log) */
+    const sim_fault_t *faults;   /**< injected between the sensor models and the pushes
+                                      (sim/fault.h), every run; NULL/0: none */
+    unsigned n_faults;
+    /** Called at every filter update of every run (NULL: not called): the output
+     *  and the truth of that tick, and the tick's vpms_run_tick status. */
+    void (*update_hook)(void *ctx, unsigned run, const vpms_output_t *out,
+                        const sim_truth_t *truth, vpms_status_t step_status);
+    void *hook_ctx;
 } sim_run_config_t;
 
 typedef struct {
@@ -64,6 +73,7 @@ typedef struct {
     uint32_t step_errors;        /**< vpms_run_tick calls that did not return OK */
     vpms_status_t first_error;   /**< first non-OK status (VPMS_OK if none) */
     vpms_sensor_health_t health[VPMS_N_SENSORS]; /**< run 0, at the end */
+    uint64_t fault_injected[SIM_MAX_FAULTS];     /**< run 0: samples each fault hit */
 } sim_run_result_t;
 
 /** NEES e^T P^-1 e of a 6-vector with a 6x6 symmetric positive definite P
