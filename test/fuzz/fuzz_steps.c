@@ -12,6 +12,7 @@
  * step; health counters never decrease; every counted push rejection shows in
  * the sensor's counters. ASan + UBSan report memory and UB. */
 #include <math.h>
+#include <stdio.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -109,7 +110,8 @@ static void check_out(const vpms_output_t *o)
 
 static uint32_t push_rejections(const vpms_sensor_health_t *h)
 {
-    return h->rejected_nonfinite + h->rejected_range + h->rejected_time + h->rejected_full;
+    return h->rejected_nonfinite + h->rejected_range + h->rejected_time + h->rejected_late +
+           h->rejected_full;
 }
 
 static double corrupt_value(double v, uint8_t c)
@@ -228,7 +230,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             REQUIRE(out.t_us == next);
             check_out(&out);
             for (int j = 0; j < VPMS_N_SENSORS; ++j) {
-                REQUIRE(push_rejections(&out.health[j]) >= rejected[j]);
+                if (push_rejections(&out.health[j]) < rejected[j]) { fprintf(stderr, "sensor %d: %u push rejections returned, counters %u (tick %d)\n", j, rejected[j], push_rejections(&out.health[j]), k); abort(); }
                 if (have_prev) {
                     const uint32_t *a = (const uint32_t *)(const void *)&out.health[j];
                     const uint32_t *b = (const uint32_t *)(const void *)&prev.health[j];

@@ -1,0 +1,418 @@
+/* Degraded paths of the modules below the system layer (issue 10, coverage):
+ * every configuration check at its boundary (the limit accepted, the next
+ * double beyond it and NaN rejected, the field named), and the error returns of
+ * the UD filter, the mechanisation, geodesy and the high-pass for NULL, size,
+ * non-finite and out-of-range arguments, each with the state left untouched. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "vpms/geodesy.h"
+#include "vpms/hpf.h"
+#include "vpms/mech.h"
+#include "vpms/ud.h"
+#include "vpms/vpms.h"
+
+/* ---- configuration: every double field at and beyond its limits --------------- */
+
+typedef struct {
+    const char *name;
+    size_t off;
+    double lo, hi;
+} dfield_t;
+
+#define IMU_FIELDS(i)                                                                            \
+    { "imu[" #i "].gyro_bias_sigma_rad_s", offsetof(vpms_config_t, imu[i].gyro_bias_sigma_rad_s), 0.0, 1e-1 }, \
+    { "imu[" #i "].gyro_arw_rad_s_rthz", offsetof(vpms_config_t, imu[i].gyro_arw_rad_s_rthz), 0.0, 1e-1 },     \
+    { "imu[" #i "].gyro_markov_sigma_rad_s", offsetof(vpms_config_t, imu[i].gyro_markov_sigma_rad_s), 0.0, 1e-1 }, \
+    { "imu[" #i "].gyro_markov_tau_s", offsetof(vpms_config_t, imu[i].gyro_markov_tau_s), 1e-3, 1e7 },          \
+    { "imu[" #i "].gyro_scale_sigma", offsetof(vpms_config_t, imu[i].gyro_scale_sigma), 0.0, 0.1 },             \
+    { "imu[" #i "].gyro_mis_sigma_rad", offsetof(vpms_config_t, imu[i].gyro_mis_sigma_rad), 0.0, 0.1 },         \
+    { "imu[" #i "].acc_bias_sigma_mps2", offsetof(vpms_config_t, imu[i].acc_bias_sigma_mps2), 0.0, 10.0 },      \
+    { "imu[" #i "].acc_vrw_mps2_rthz", offsetof(vpms_config_t, imu[i].acc_vrw_mps2_rthz), 0.0, 10.0 },          \
+    { "imu[" #i "].acc_markov_sigma_mps2", offsetof(vpms_config_t, imu[i].acc_markov_sigma_mps2), 0.0, 10.0 },  \
+    { "imu[" #i "].acc_markov_tau_s", offsetof(vpms_config_t, imu[i].acc_markov_tau_s), 1e-3, 1e7 },            \
+    { "imu[" #i "].acc_scale_sigma", offsetof(vpms_config_t, imu[i].acc_scale_sigma), 0.0, 0.1 },               \
+    { "imu[" #i "].acc_mis_sigma_rad", offsetof(vpms_config_t, imu[i].acc_mis_sigma_rad), 0.0, 0.1 },           \
+    { "imu[" #i "].max_rate_rad_s", offsetof(vpms_config_t, imu[i].max_rate_rad_s), 1e-3,                       \
+      0.9 * VPMS_MECH_OMEGA_LIMIT_RAD_S },                                                                      \
+    { "imu[" #i "].max_specific_force_mps2", offsetof(vpms_config_t, imu[i].max_specific_force_mps2), 1.0,      \
+      0.9 * VPMS_MECH_ACCEL_LIMIT_M_S2 },                                                                       \
+    { "init[" #i "].theta_sigma_rad", offsetof(vpms_config_t, init[i].theta_sigma_rad), 1e-9, 1.0 },            \
+    { "init[" #i "].du_sigma_mps", offsetof(vpms_config_t, init[i].du_sigma_mps), 1e-9, 1e3 },                  \
+    { "init[" #i "].dr_sigma_m", offsetof(vpms_config_t, init[i].dr_sigma_m), 1e-9, 1e5 }
+
+static const dfield_t k_dfields[] = {
+    { "r_k1_ns_m", offsetof(vpms_config_t, r_k1_ns_m[0]), -100.0, 100.0 },
+    { "r_k1_ns_m", offsetof(vpms_config_t, r_k1_ns_m[1]), -100.0, 100.0 },
+    { "r_k1_ns_m", offsetof(vpms_config_t, r_k1_ns_m[2]), -100.0, 100.0 },
+    { "gate_nis", offsetof(vpms_config_t, gate_nis), 1.0, 1e12 },
+    { "hp_corner_hz", offsetof(vpms_config_t, hp_corner_hz), 1e-4, 250.0 }, /* 0.25 x 1000 Hz */
+    IMU_FIELDS(0),
+    IMU_FIELDS(1),
+    { "ds.bias_sigma_m", offsetof(vpms_config_t, ds.bias_sigma_m), 0.0, 10.0 },
+    { "ds.white_sigma_m", offsetof(vpms_config_t, ds.white_sigma_m), 1e-6, 10.0 },
+    { "ds.markov_sigma_m", offsetof(vpms_config_t, ds.markov_sigma_m), 0.0, 10.0 },
+    { "ds.markov_tau_s", offsetof(vpms_config_t, ds.markov_tau_s), 1e-3, 1e7 },
+    { "ds.scale_sigma", offsetof(vpms_config_t, ds.scale_sigma), 0.0, 0.1 },
+    { "ds.mis_sigma_rad", offsetof(vpms_config_t, ds.mis_sigma_rad), 0.0, 0.1 },
+    { "ds.max_range_m", offsetof(vpms_config_t, ds.max_range_m), 0.1, 1e3 },
+    { "ns.position_sigma_m", offsetof(vpms_config_t, ns.position_sigma_m), 0.0, 1e3 },
+    { "ns.lever_sigma_m", offsetof(vpms_config_t, ns.lever_sigma_m), 0.0, 10.0 },
+    { "ns.virtual_sigma_m", offsetof(vpms_config_t, ns.virtual_sigma_m), 1e-6, 10.0 },
+    { "ns.max_age_s", offsetof(vpms_config_t, ns.max_age_s), 1e-3, 10.0 },
+    { "ns.attitude_sigma_rad", offsetof(vpms_config_t, ns.attitude_sigma_rad), 0.0, 0.1 },
+};
+
+static void set_d(vpms_config_t *c, size_t off, double v)
+{
+    memcpy((unsigned char *)c + off, &v, sizeof v);
+}
+
+static void expect_bad(const vpms_config_t *c, const char *name)
+{
+    const char *bad = NULL;
+    assert_int_equal(vpms_config_validate(c, &bad), VPMS_E_CONFIG);
+    assert_non_null(bad);
+    assert_string_equal(bad, name);
+}
+
+static void test_config_double_limits(void **state)
+{
+    (void)state;
+    vpms_config_t c0;
+    vpms_config_default(&c0);
+    const char *bad = "x";
+    assert_int_equal(vpms_config_validate(&c0, &bad), VPMS_OK);
+    assert_null(bad);
+    for (size_t k = 0; k < sizeof k_dfields / sizeof k_dfields[0]; ++k) {
+        const dfield_t *f = &k_dfields[k];
+        vpms_config_t c = c0;
+        set_d(&c, f->off, f->lo); /* both limits are accepted */
+        assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
+        set_d(&c, f->off, f->hi);
+        assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
+        set_d(&c, f->off, nextafter(f->lo, -INFINITY));
+        expect_bad(&c, f->name);
+        set_d(&c, f->off, nextafter(f->hi, INFINITY));
+        expect_bad(&c, f->name);
+        set_d(&c, f->off, NAN);
+        expect_bad(&c, f->name);
+        set_d(&c, f->off, -INFINITY);
+        expect_bad(&c, f->name);
+    }
+}
+
+static void test_config_integer_fields(void **state)
+{
+    (void)state;
+    vpms_config_t c0, c;
+    vpms_config_default(&c0);
+    assert_int_equal(vpms_config_validate(NULL, NULL), VPMS_E_NULL);
+    c = c0; c.t0_us = INT64_MIN / 4; expect_bad(&c, "t0_us");
+    c = c0; c.t0_us = INT64_MAX / 4; expect_bad(&c, "t0_us");
+    c = c0; c.t0_us = INT64_MAX / 4 - 1; assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
+    c = c0; c.imu_rate_hz = 40; expect_bad(&c, "imu_rate_hz");
+    c = c0; c.imu_rate_hz = 20000; expect_bad(&c, "imu_rate_hz");
+    c = c0; c.imu_rate_hz = 999; expect_bad(&c, "imu_rate_hz");          /* 1e6 % 999 != 0 */
+    c = c0; c.filter_divisor = 0; expect_bad(&c, "filter_divisor");
+    c = c0; c.filter_divisor = 1001; expect_bad(&c, "filter_divisor");
+    c = c0; c.ds_rate_hz = 0; expect_bad(&c, "ds_rate_hz");
+    c = c0; c.ds_rate_hz = 2000; expect_bad(&c, "ds_rate_hz");
+    c = c0; c.ds_rate_hz = 300; expect_bad(&c, "ds_rate_hz");            /* 1000 % 300 != 0 */
+    c = c0; c.ds_rate_hz = 200; expect_bad(&c, "ds_rate_hz");            /* 5 ticks, divisor 10 */
+    c = c0; c.ds_rate_hz = 50; assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
+    c = c0; c.ns_rate_hz = 0; expect_bad(&c, "ns_rate_hz");
+    c = c0; c.ns_rate_hz = 1001; expect_bad(&c, "ns_rate_hz");
+    c = c0; c.phi_order = 0; expect_bad(&c, "phi_order");
+    c = c0; c.phi_order = 7; expect_bad(&c, "phi_order");
+    c = c0; c.correction = (vpms_correction_t)2; expect_bad(&c, "correction");
+    c = c0; c.use_imu1 = 2; expect_bad(&c, "use_imu1");
+    c = c0; c.use_imu1 = -1; expect_bad(&c, "use_imu1");
+    /* the hp corner limit follows the IMU rate */
+    c = c0; c.imu_rate_hz = 100; c.filter_divisor = 1; c.ds_rate_hz = 100; c.ns_rate_hz = 10;
+    c.hp_corner_hz = 25.0; assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
+    c.hp_corner_hz = 25.5; expect_bad(&c, "hp_corner_hz");
+    /* default setters tolerate NULL */
+    vpms_config_default(NULL);
+}
+
+/* ---- UD filter error returns ---------------------------------------------------- */
+
+#define UN 4
+static double g_store[VPMS_UD_PACKED_LEN(UN)];
+static double g_work[512];
+
+static void ud_make(vpms_ud_t *f)
+{
+    const double p0[UN] = { 1.0, 2.0, 3.0, 4.0 };
+    assert_int_equal(vpms_ud_init(f, g_store, VPMS_UD_PACKED_LEN(UN), UN, p0), VPMS_OK);
+}
+
+static void test_ud_bad_arguments(void **state)
+{
+    (void)state;
+    vpms_ud_t f;
+    const double p0[UN] = { 1.0, 2.0, 3.0, 4.0 };
+    double p0n[UN] = { 1.0, NAN, 3.0, 4.0 };
+    double p0neg[UN] = { 1.0, -2.0, 3.0, 4.0 };
+    assert_int_equal(vpms_ud_init(NULL, g_store, VPMS_UD_PACKED_LEN(UN), UN, p0), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_init(&f, NULL, VPMS_UD_PACKED_LEN(UN), UN, p0), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_init(&f, g_store, VPMS_UD_PACKED_LEN(UN), UN, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_init(&f, g_store, VPMS_UD_PACKED_LEN(UN), 0, p0), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_init(&f, g_store, VPMS_UD_PACKED_LEN(UN), VPMS_UD_MAX_N + 1, p0),
+                     VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_init(&f, g_store, VPMS_UD_PACKED_LEN(UN) - 1, UN, p0), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_init(&f, g_store, VPMS_UD_PACKED_LEN(UN), UN, p0n), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_ud_init(&f, g_store, VPMS_UD_PACKED_LEN(UN), UN, p0neg), VPMS_E_RANGE);
+    ud_make(&f);
+    double saved[VPMS_UD_PACKED_LEN(UN)];
+    memcpy(saved, g_store, sizeof saved);
+    /* set_diag / set_cov */
+    assert_int_equal(vpms_ud_set_diag(&f, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_set_diag(&f, p0n), VPMS_E_NONFINITE);
+    vpms_ud_t fbad = f;
+    fbad.n = 0;
+    assert_int_equal(vpms_ud_set_diag(&fbad, p0), VPMS_E_SIZE);
+    fbad = f;
+    fbad.ud = NULL;
+    assert_int_equal(vpms_ud_set_diag(&fbad, p0), VPMS_E_NULL);
+    double p[UN * UN];
+    memset(p, 0, sizeof p);
+    for (int i = 0; i < UN; ++i) {
+        p[i * UN + i] = 1.0;
+    }
+    assert_int_equal(vpms_ud_set_cov(&f, NULL, g_work, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_set_cov(&f, p, NULL, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_set_cov(&fbad, p, g_work, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_set_cov(&f, p, g_work, VPMS_UD_PACKED_LEN(UN) - 1), VPMS_E_SIZE);
+    assert_memory_equal(saved, g_store, sizeof saved);
+    /* readers */
+    double d[UN], pc[UN * UN];
+    assert_int_equal(vpms_ud_cov_diag(&f, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_cov_diag(&fbad, d), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_cov(&f, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_cov(&fbad, pc), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_cov_diag(&f, d), VPMS_OK);
+    assert_true(d[3] == 4.0 && d[0] == 1.0);
+    /* check: negative D, non-finite U, with and without bad_index */
+    size_t bi = 99;
+    assert_int_equal(vpms_ud_check(&f, NULL), VPMS_OK);
+    assert_int_equal(vpms_ud_check(&f, &bi), VPMS_OK);
+    assert_int_equal(bi, UN);
+    assert_int_equal(vpms_ud_check(&fbad, &bi), VPMS_E_NULL);
+    g_store[VPMS_UD_IDX(2, 2)] = -1.0;
+    assert_int_equal(vpms_ud_check(&f, NULL), VPMS_E_NOT_POSDEF);
+    assert_int_equal(vpms_ud_check(&f, &bi), VPMS_E_NOT_POSDEF);
+    assert_int_equal(bi, 2);
+    g_store[VPMS_UD_IDX(2, 2)] = INFINITY;
+    assert_int_equal(vpms_ud_check(&f, &bi), VPMS_E_NOT_POSDEF);
+    memcpy(g_store, saved, sizeof saved);
+    g_store[VPMS_UD_IDX(1, 3)] = NAN;
+    assert_int_equal(vpms_ud_check(&f, NULL), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_ud_check(&f, &bi), VPMS_E_NONFINITE);
+    assert_int_equal(bi, 3);
+    memcpy(g_store, saved, sizeof saved);
+}
+
+static void test_ud_update_bad_arguments(void **state)
+{
+    (void)state;
+    vpms_ud_t f, fbad;
+    ud_make(&f);
+    fbad = f;
+    fbad.n = VPMS_UD_MAX_N + 1;
+    double saved[VPMS_UD_PACKED_LEN(UN)];
+    memcpy(saved, g_store, sizeof saved);
+    double phi[UN * UN], gam[UN], q1[1] = { 1e-3 };
+    memset(phi, 0, sizeof phi);
+    for (int i = 0; i < UN; ++i) {
+        phi[i * UN + i] = 1.0;
+        gam[i] = 1.0;
+    }
+    const size_t wl = VPMS_UD_WORK_LEN(UN, UN, 1);
+    assert_int_equal(vpms_ud_time_update_dense(&fbad, phi, gam, q1, 1, g_work, wl), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_time_update_dense(&f, NULL, gam, q1, 1, g_work, wl), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_time_update_dense(&f, phi, gam, NULL, 1, g_work, wl), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_time_update_dense(&f, phi, gam, q1, 1, NULL, wl), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_time_update_dense(&f, phi, gam, q1, 1, g_work, wl - 1), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_time_update_dense(&f, phi, gam, q1, VPMS_UD_MAX_Q + 1, g_work, 512),
+                     VPMS_E_SIZE);
+    phi[5] = NAN;
+    assert_int_equal(vpms_ud_time_update_dense(&f, phi, gam, q1, 1, g_work, wl), VPMS_E_NONFINITE);
+    phi[5] = 0.0;
+    assert_memory_equal(saved, g_store, sizeof saved);
+    /* scalar update and innovation variance */
+    const double h[UN] = { 1.0, 0.0, 0.0, 0.0 };
+    double k[UN], alpha = 0.0, nis = 0.0;
+    vpms_ud_scalar_t res;
+    assert_int_equal(vpms_ud_innov_var(&f, h, 1.0, NULL, g_work, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_innov_var(&f, NULL, 1.0, &alpha, g_work, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_innov_var(&f, h, 1.0, &alpha, NULL, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_innov_var(&f, h, 1.0, &alpha, g_work, UN - 1), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_innov_var(&f, h, 1.0, &alpha, g_work, 64), VPMS_OK);
+    assert_true(fabs(alpha - 2.0) < 1e-15); /* P11 + r = 1 + 1 */
+    assert_int_equal(vpms_ud_nis(3.0, 2.0, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_nis(NAN, 2.0, &nis), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_ud_nis(3.0, INFINITY, &nis), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_ud_nis(3.0, 2.0, &nis), VPMS_OK);
+    assert_true(nis == 4.5);
+    assert_int_equal(vpms_ud_update_scalar(&f, h, 1.0, 0.5, NULL, &res, g_work, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_update_scalar(&f, h, 1.0, NAN, k, &res, g_work, 64), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_ud_update_scalar(&fbad, h, 1.0, 0.5, k, &res, g_work, 64), VPMS_E_SIZE);
+    assert_memory_equal(saved, g_store, sizeof saved);
+    assert_int_equal(vpms_ud_update_scalar(&f, h, 1.0, 0.5, k, NULL, g_work, 64), VPMS_OK);
+    assert_true(fabs(k[0] - 0.5) < 1e-15); /* K = P11 / (P11 + r) */
+    memcpy(g_store, saved, sizeof saved);
+    /* sequential update */
+    const double r[2] = { 1.0, 1.0 }, z[2] = { 0.1, NAN };
+    double dx[UN] = { 0, 0, 0, 0 }, hh[2 * UN];
+    memcpy(hh, h, sizeof h);
+    memcpy(hh + UN, h, sizeof h);
+    assert_int_equal(vpms_ud_update_seq(&f, 1, NULL, r, z, dx, NULL, g_work, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_update_seq(&f, 1, hh, r, z, NULL, NULL, g_work, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_update_seq(&f, 0, hh, r, z, dx, NULL, g_work, 64), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_update_seq(&f, VPMS_UD_MAX_M + 1, hh, r, z, dx, NULL, g_work, 64),
+                     VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_update_seq(&f, 1, hh, r, z, dx, NULL, g_work, 3 * UN - 1), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_update_seq(&f, 2, hh, r, z, dx, NULL, g_work, 64), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_ud_update_seq(&fbad, 1, hh, r, z, dx, NULL, g_work, 64), VPMS_E_SIZE);
+    assert_memory_equal(saved, g_store, sizeof saved);
+    double nis_sum = -1.0;
+    assert_int_equal(vpms_ud_update_seq(&f, 1, hh, r, z, dx, &nis_sum, g_work, 64), VPMS_OK);
+    assert_true(fabs(dx[0] - 0.05) < 1e-15);          /* K z = 0.5 * 0.1 */
+    assert_true(fabs(nis_sum - 0.01 / 2.0) < 1e-15);  /* z^2 / alpha */
+    memcpy(g_store, saved, sizeof saved);
+    /* decorrelation */
+    double rc[4] = { 1.0, 0.0, 0.0, 1.0 }, zz[2] = { 1.0, 2.0 }, ro[2];
+    double h2[2 * UN];
+    memcpy(h2, hh, sizeof h2);
+    assert_int_equal(vpms_ud_decorrelate(2, UN, NULL, h2, zz, ro), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_decorrelate(2, UN, rc, h2, zz, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_decorrelate(0, UN, rc, h2, zz, ro), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_decorrelate(2, 0, rc, h2, zz, ro), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_decorrelate(VPMS_UD_MAX_M + 1, UN, rc, h2, zz, ro), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_decorrelate(2, VPMS_UD_MAX_N + 1, rc, h2, zz, ro), VPMS_E_SIZE);
+    rc[3] = NAN;
+    assert_int_equal(vpms_ud_decorrelate(2, UN, rc, h2, zz, ro), VPMS_E_NONFINITE);
+    rc[3] = 1.0;
+    zz[1] = INFINITY;
+    assert_int_equal(vpms_ud_decorrelate(2, UN, rc, h2, zz, ro), VPMS_E_NONFINITE);
+    zz[1] = 2.0;
+    h2[3] = NAN;
+    assert_int_equal(vpms_ud_decorrelate(2, UN, rc, h2, zz, ro), VPMS_E_NONFINITE);
+}
+
+/* ---- mechanisation, geodesy, high-pass ---------------------------------------- */
+
+static void site(double r[3])
+{
+    const double llh[3] = { 0.9, 0.5, 100.0 };
+    assert_int_equal(vpms_geo_to_ecef(llh, r), VPMS_OK);
+}
+
+static void test_mech_bad_arguments(void **state)
+{
+    (void)state;
+    vpms_mech_config_t c0, c;
+    assert_int_equal(vpms_mech_config_default(&c0), VPMS_OK);
+    static vpms_mech_t m;
+    double r[3], u[3] = { 0, 0, 0 }, a[3][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+    const double q[4] = { 1, 0, 0, 0 };
+    site(r);
+    assert_int_equal(vpms_mech_init(&m, &c0, r, u, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_mech_init(NULL, &c0, r, u, a), VPMS_E_NULL);
+    assert_int_equal(vpms_mech_init(&m, &c0, r, NULL, a), VPMS_E_NULL);
+    c = c0; c.rate_hz = 49.0; assert_int_equal(vpms_mech_init(&m, &c, r, u, a), VPMS_E_CONFIG);
+    c = c0; c.rate_hz = 20000.0; assert_int_equal(vpms_mech_init(&m, &c, r, u, a), VPMS_E_CONFIG);
+    c = c0; c.omega_max_rad_s = 0.0; assert_int_equal(vpms_mech_init(&m, &c, r, u, a), VPMS_E_CONFIG);
+    c = c0; c.omega_max_rad_s = VPMS_MECH_OMEGA_LIMIT_RAD_S * 2; assert_int_equal(vpms_mech_init(&m, &c, r, u, a), VPMS_E_CONFIG);
+    c = c0; c.accel_max_m_s2 = NAN; assert_int_equal(vpms_mech_init(&m, &c, r, u, a), VPMS_E_CONFIG);
+    c = c0; c.accel_max_m_s2 = VPMS_MECH_ACCEL_LIMIT_M_S2 * 2; assert_int_equal(vpms_mech_init(&m, &c, r, u, a), VPMS_E_CONFIG);
+    u[1] = NAN;
+    assert_int_equal(vpms_mech_init(&m, &c0, r, u, a), VPMS_E_NONFINITE);
+    u[1] = 0.0;
+    const double r_core[3] = { 1.0e5, 0.0, 0.0 };
+    assert_int_equal(vpms_mech_init(&m, &c0, r_core, u, a), VPMS_E_RANGE);
+    a[2][2] = -1.0; /* improper */
+    assert_int_equal(vpms_mech_init(&m, &c0, r, u, a), VPMS_E_RANGE);
+    a[2][2] = INFINITY;
+    assert_int_equal(vpms_mech_init(&m, &c0, r, u, a), VPMS_E_NONFINITE);
+    a[2][2] = 1.0;
+    assert_int_equal(vpms_mech_init_q(&m, &c0, r, u, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_mech_init_q(&m, &c, r, u, q), VPMS_E_CONFIG);
+    const double qn[4] = { 1, NAN, 0, 0 }, q2[4] = { 1, 0.1, 0, 0 };
+    assert_int_equal(vpms_mech_init_q(&m, &c0, r, u, qn), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_mech_init_q(&m, &c0, r, u, q2), VPMS_E_RANGE);
+    /* correct before init; then bad corrections leave the state untouched */
+    static vpms_mech_t fresh;
+    memset(&fresh, 0, sizeof fresh);
+    const double z3[3] = { 0, 0, 0 }, n3[3] = { NAN, 0, 0 }, big[3] = { 2.0, 0, 0 };
+    assert_int_equal(vpms_mech_correct(&fresh, z3, z3, z3), VPMS_E_STATE);
+    assert_int_equal(vpms_mech_init(&m, &c0, r, u, a), VPMS_OK);
+    static vpms_mech_t keep;
+    keep = m;
+    assert_int_equal(vpms_mech_correct(&m, NULL, z3, z3), VPMS_E_NULL);
+    assert_int_equal(vpms_mech_correct(&m, z3, z3, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_mech_correct(&m, z3, n3, z3), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_mech_correct(&m, z3, z3, n3), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_mech_correct(&m, big, z3, z3), VPMS_E_RANGE);
+    assert_memory_equal(&keep, &m, sizeof m);
+}
+
+static void test_geodesy_bad_arguments(void **state)
+{
+    (void)state;
+    double r[3], llh[3] = { 0.5, 0.2, 10.0 }, c[3][3], g[3];
+    assert_int_equal(vpms_geo_to_ecef(NULL, r), VPMS_E_NULL);
+    assert_int_equal(vpms_geo_to_ecef(llh, NULL), VPMS_E_NULL);
+    llh[0] = 1.6; /* beyond the pole */
+    assert_int_equal(vpms_geo_to_ecef(llh, r), VPMS_E_RANGE);
+    llh[0] = 0.5;
+    llh[2] = 1e9;
+    assert_int_equal(vpms_geo_to_ecef(llh, r), VPMS_E_RANGE);
+    llh[2] = 10.0;
+    assert_int_equal(vpms_geo_to_ecef(llh, r), VPMS_OK);
+    assert_int_equal(vpms_geo_from_ecef(r, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_geo_ned_to_ecef(NAN, 0.1, c), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_geo_ned_to_ecef(0.1, INFINITY, c), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_geo_ned_to_ecef(0.1, 0.1, NULL), VPMS_E_NULL);
+    assert_true(isnan(vpms_geo_normal_gravity(NAN, 0.0)));
+    assert_true(isnan(vpms_geo_normal_gravity(0.5, INFINITY)));
+    assert_true(isnan(vpms_geo_normal_gravity(0.5, 2.0 * VPMS_GEO_GRAVITY_MAX_H_M)));
+    assert_true(fabs(vpms_geo_normal_gravity(0.0, 0.0) - 9.7803253359) < 1e-9); /* WGS84 gamma_e */
+    assert_int_equal(vpms_geo_gravity_ecef(r, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_geo_gravity_ecef(r, g), VPMS_OK);
+}
+
+static void test_hpf_bad_input(void **state)
+{
+    (void)state;
+    vpms_hp2_t f;
+    assert_int_equal(vpms_hp2_init(&f, 0.1, 1000.0), VPMS_OK);
+    const vpms_hp2_t keep = f;
+    double y[3];
+    const double x1[3] = { 0.0, INFINITY, 0.0 }, x2[3] = { 0.0, 0.0, NAN };
+    assert_int_equal(vpms_hp2_step(&f, x1, y), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_hp2_step(&f, x2, y), VPMS_E_NONFINITE);
+    assert_memory_equal(&keep, &f, sizeof f);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_config_double_limits),
+        cmocka_unit_test(test_config_integer_fields),
+        cmocka_unit_test(test_ud_bad_arguments),
+        cmocka_unit_test(test_ud_update_bad_arguments),
+        cmocka_unit_test(test_mech_bad_arguments),
+        cmocka_unit_test(test_geodesy_bad_arguments),
+        cmocka_unit_test(test_hpf_bad_input),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
