@@ -12,6 +12,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "vpms/cancodec.h"
 #include "vpms/geodesy.h"
 #include "vpms/hpf.h"
 #include "vpms/mech.h"
@@ -403,6 +404,97 @@ static void test_hpf_bad_input(void **state)
     assert_memory_equal(&keep, &f, sizeof f);
 }
 
+/* ---- CAN codec: NULL arguments, classic frames with a bad shape --------------- */
+
+static void test_cancodec_bad_arguments(void **state)
+{
+    (void)state;
+    unsigned pdu = 99;
+    int classic = -1;
+    const uint8_t d3[3] = { 1, 2, 3 };
+    assert_int_equal(vpms_can_lookup(0x100u, NULL, &classic), VPMS_E_NULL);
+    assert_int_equal(vpms_can_lookup(0x100u, &pdu, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_can_lookup(0x101u + VPMS_CAN_CLASSIC_ID_OFFSET, &pdu, &classic), VPMS_OK);
+    assert_int_equal(pdu, VPMS_CAN_PDU_IMU2);
+    assert_int_equal(classic, 1);
+    assert_null(vpms_can_pdu_info(VPMS_CAN_N_PDU));
+    /* NULL data leaves the register as it is; real data moves it */
+    assert_int_equal(vpms_can_crc16(0x1234u, NULL, 5), 0x1234u);
+    assert_int_equal(vpms_can_crc8(0x5Au, NULL, 5), 0x5Au);
+    assert_int_equal(vpms_can_crc16(0xFFFFu, (const uint8_t *)"123456789", 9), 0x29B1u); /* check value */
+    assert_true(vpms_can_crc8(0xFFu, d3, 3) != 0xFFu);
+    vpms_can_tx_init(NULL);
+    vpms_can_rx_init(NULL);
+    vpms_can_rx_resync(NULL);
+    vpms_can_rx_totals(NULL, NULL);
+    vpms_can_tx_t tx;
+    vpms_can_tx_init(&tx);
+    vpms_can_frame_t fr[16];
+    size_t n = 0;
+    vpms_can_payload_t pl;
+    memset(&pl, 0, sizeof pl);
+    vpms_imu_sample_t is;
+    vpms_ds_sample_t ds;
+    vpms_ns_sample_t ns;
+    vpms_output_t out;
+    memset(&is, 0, sizeof is);
+    memset(&ds, 0, sizeof ds);
+    memset(&ns, 0, sizeof ns);
+    memset(&out, 0, sizeof out);
+    assert_int_equal(vpms_can_encode(NULL, 0, &pl, 0, fr, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode(&tx, 0, NULL, 0, fr, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode(&tx, 0, &pl, 0, NULL, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode(&tx, 0, &pl, 0, fr, 16, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_imu(&tx, 0, NULL, 0, 0, fr, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_imu(&tx, 0, &is, 0, 0, fr, 16, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_ds(NULL, &ds, 0, 0, fr, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_ds(&tx, &ds, 0, 0, NULL, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_ns(&tx, NULL, 0, 0, fr, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_ns(&tx, &ns, 0, 0, fr, 16, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_output(&tx, NULL, 1, 0, fr, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_output(NULL, &out, 1, 0, fr, 16, &n), VPMS_E_NULL);
+    static vpms_can_rx_t rx;
+    vpms_can_rx_init(&rx);
+    vpms_can_sample_t smp;
+    assert_int_equal(vpms_can_rx_frame(NULL, fr, &pdu, &pl), VPMS_E_NULL);
+    assert_int_equal(vpms_can_rx_frame(&rx, NULL, &pdu, &pl), VPMS_E_NULL);
+    assert_int_equal(vpms_can_rx_frame(&rx, fr, NULL, &pl), VPMS_E_NULL);
+    assert_int_equal(vpms_can_rx_frame(&rx, fr, &pdu, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_can_rx_sample(NULL, fr, &smp, NULL, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_can_rx_sample(&rx, NULL, &smp, NULL, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_can_rx_sample(&rx, fr, NULL, NULL, NULL), VPMS_E_NULL);
+    /* a classic DS PDU: its first part as an FD frame, then with a part index beyond
+     * the PDU's parts (CRC made valid), both counted as length errors */
+    const vpms_can_pdu_info_t *in = vpms_can_pdu_info(VPMS_CAN_PDU_DS);
+    ds.t_us = 1234;
+    assert_int_equal(vpms_can_encode_ds(&tx, &ds, 0, 1, fr, 16, &n), VPMS_OK);
+    assert_int_equal(n, in->parts);
+    vpms_can_frame_t f = fr[0];
+    f.fd = 1;
+    assert_int_equal(vpms_can_rx_frame(&rx, &f, &pdu, &pl), VPMS_E_FORMAT);
+    f = fr[0];
+    f.data[1] = (uint8_t)((f.data[1] & 0xF0u) | 0x0Fu);
+    uint8_t c = vpms_can_crc8(0xFFu, f.data + 1, 7);
+    const uint8_t idb[2] = { (uint8_t)(f.id & 0xFFu), (uint8_t)(f.id >> 8) };
+    f.data[0] = (uint8_t)(vpms_can_crc8(c, idb, 2) ^ 0xFFu);
+    assert_int_equal(vpms_can_rx_frame(&rx, &f, &pdu, &pl), VPMS_E_FORMAT);
+    uint32_t ph[VPMS_CAN_N_PH];
+    memset(ph, 0xFF, sizeof ph);
+    vpms_can_rx_totals(&rx, ph);
+    assert_int_equal(ph[VPMS_CAN_PH_LENGTH], 2);
+    assert_int_equal(ph[VPMS_CAN_PH_CRC], 0);
+    assert_int_equal(ph[VPMS_CAN_PH_FRAMES], 0);
+    /* the whole PDU in order still decodes, bit for bit */
+    vpms_can_rx_init(&rx);
+    vpms_status_t st = VPMS_E_EMPTY;
+    for (size_t i = 0; i < n; ++i) {
+        st = vpms_can_rx_sample(&rx, &fr[i], &smp, NULL, NULL);
+    }
+    assert_int_equal(st, VPMS_OK);
+    assert_int_equal(smp.kind, VPMS_CAN_SAMPLE_DS);
+    assert_true(smp.u.ds.t_us == 1234);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -413,6 +505,7 @@ int main(void)
         cmocka_unit_test(test_mech_bad_arguments),
         cmocka_unit_test(test_geodesy_bad_arguments),
         cmocka_unit_test(test_hpf_bad_input),
+        cmocka_unit_test(test_cancodec_bad_arguments),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -7,7 +7,12 @@
 #   2. the same scenario over vcan0 (CAN FD, MTU 72): vpms-sim --can -> bus ->
 #      vpms-can-run in lockstep, candump recording the bus: digests equal, no loss,
 #   3. a fault run in real time: corrupted CRCs, repeated counters, error frames
-#      (bus-off, error-passive, overflow) and the link taken down and up: all counted.
+#      (bus-off, error-passive, overflow) and the link taken down and up: all counted;
+#      and its accuracy after the bus came back (total displacement error against
+#      the truth over the last second, vs the fault-free offline run of the same
+#      seed and duration: within 2x). Issue 10: today's core fails it (metres of
+#      error after 0.5 s off the bus), so by default it is REPORTED, not asserted;
+#      FAULTS_STRICT=1 (or CAN_STRICT=1) asserts it.
 # Usage: qemu-test.sh BUILD_DIR   (needs BUILD/can-vm/vpms-can-{sim,run}: make can-vm)
 # Prints "can-vm: N passed, N failed" (", 1 skipped" and SKIP lines when QEMU,
 # busybox or the kernel package cannot be had).
@@ -96,6 +101,8 @@ sleep 3; ip link set vcan0 down; sleep 0.5; ip link set vcan0 up
 wait $SIM; wait $RUN
 echo "VPMS-FSIM $(cat /tmp/fsim.txt)"
 echo "VPMS-FAULT $(grep RESULT /tmp/fault.txt || cat /tmp/fault.txt)"
+vpms-can-run --offline --seed $SEED --duration 6 > /tmp/off6.txt 2>&1
+echo "VPMS-OFF6 $(grep RESULT /tmp/off6.txt)"
 echo "VPMS-DONE"
 poweroff -f
 INIT
@@ -144,5 +151,14 @@ check "fault run: reconnected after link up" "$(ge "$(val VPMS-FAULT reconnect)"
 check "fault run: samples lost while down declared missing ($(val VPMS-FAULT imu1_missing))" "$(ge "$(val VPMS-FAULT imu1_missing)" 100)"
 delivered=$(( $(val VPMS-FAULT imu1_accepted) + $(val VPMS-FAULT imu1_rejected) ))
 check "fault run: data flowed again after the reconnect (IMU1 samples delivered $delivered of 6001, 0.5 s down)" "$(ge "$delivered" 4000)"
+# accuracy after the bus came back (issue 10): selectable strict
+e_fault=$(val VPMS-FAULT disp_err_max); e_clean=$(val VPMS-OFF6 disp_err_max)
+acc_ok=$(awk -v a="$e_fault" -v b="$e_clean" 'BEGIN { print (a != "" && b != "" && a + 0 == a + 0 && a + 0 <= 2 * (b + 0)) ? 1 : 0 }')
+acc_msg="fault run: accuracy after the bus came back: error $e_fault m (last 1 s RMS, worst axis) <= 2 x fault-free $e_clean m"
+if [ "${FAULTS_STRICT:-0}" = 1 ] || [ "${CAN_STRICT:-0}" = 1 ]; then
+    check "$acc_msg" "$acc_ok"
+else
+    echo "  $( [ "$acc_ok" = 1 ] && echo 'ok  ' || echo 'BAD ') REPORT ONLY (FAULTS_STRICT=1 asserts it): $acc_msg"
+fi
 echo "can-vm: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -55,10 +55,42 @@ static vpms_status_t setup(const can_run_opts_t *o, vpms_config_t *cfg, int64_t 
     return sim_scenario_setup(&g_sc, p, o->seed, 0.1, VPMS_CLOSED_LOOP, cfg, &g_sys);
 }
 
+/* Error of tick k's output against the truth (called once per tick, in order),
+ * accumulated over the last second of the run. */
+static double g_err2[3];
+static long g_err_n;
+
+static void track_truth(const vpms_output_t *out, int64_t k, int64_t n_ticks, int64_t per)
+{
+    sim_truth_t tr;
+    if (k == 0) {
+        g_err2[0] = g_err2[1] = g_err2[2] = 0.0;
+        g_err_n = 0;
+    }
+    if (sim_truth_tick(&g_sc, k * per, &tr) != VPMS_OK) {
+        return;
+    }
+    if ((n_ticks - k) * per < 1000000) {
+        for (int i = 0; i < 3; ++i) {
+            const double e = out->disp_body1_m[i] - tr.disp_body1_m[i];
+            g_err2[i] += e * e;
+        }
+        ++g_err_n;
+    }
+}
+
 static void finish(can_run_result_t *res, const vpms_output_t *out)
 {
     res->last = *out;
     memcpy(res->health, out->health, sizeof res->health);
+    res->disp_err_max_m = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        res->disp_err_rms_last1s_m[i] = g_err_n > 0 ? sqrt(g_err2[i] / (double)g_err_n) : NAN;
+        res->disp_err_max_m = fmax(res->disp_err_max_m, res->disp_err_rms_last1s_m[i]);
+        if (!isfinite(res->disp_err_rms_last1s_m[i])) {
+            res->disp_err_max_m = INFINITY;
+        }
+    }
 }
 
 vpms_status_t can_run_offline(const can_run_opts_t *o, can_run_result_t *res)
@@ -87,6 +119,7 @@ vpms_status_t can_run_offline(const can_run_opts_t *o, can_run_result_t *res)
         if (vpms_run_tick(&g_sys, &hal, &out) != VPMS_OK) {
             ++res->step_errors;
         }
+        track_truth(&out, k, n_ticks, per);
         res->digest = can_run_digest(res->digest, &out);
         ++res->ticks;
     }
@@ -128,6 +161,7 @@ vpms_status_t can_run_bus(const can_run_opts_t *o, const can_bus_t *bus,
         if (can_runner_tick(&g_runner, &g_sys, &hal, &out) != VPMS_OK) {
             ++res->step_errors;
         }
+        track_truth(&out, k, n_ticks, 1000000 / (int64_t)cfg.imu_rate_hz);
         res->digest = can_run_digest(res->digest, &out);
         ++res->ticks;
     }
@@ -185,6 +219,9 @@ void can_run_print(FILE *f, const char *tag, const can_run_result_t *r)
                     r->health[s].rejected_full + r->health[s].rejected_range +
                     r->health[s].rejected_nonfinite);
     }
-    fprintf(f, " queue_full=%u tx_failed=%u gap_max_us_imu1=%lld disp_x=%.17g\n", r->queue_full,
+    fprintf(f, " queue_full=%u tx_failed=%u gap_max_us_imu1=%lld disp_x=%.17g", r->queue_full,
             r->tx_failed, (long long)r->gap_max_us[CAN_S_IMU1], r->last.disp_body1_m[0]);
+    fprintf(f, " disp_err_x=%.6g disp_err_y=%.6g disp_err_z=%.6g disp_err_max=%.6g\n",
+            r->disp_err_rms_last1s_m[0], r->disp_err_rms_last1s_m[1], r->disp_err_rms_last1s_m[2],
+            r->disp_err_max_m);
 }

@@ -33,6 +33,11 @@ typedef struct {
     int64_t gap_max_us[CAN_N_S];
     vpms_sensor_health_t health[VPMS_N_SENSORS];
     vpms_output_t last;
+    /** Total displacement error against the scenario's truth (the consumer knows the
+     *  preset and seed): RMS per axis over the last second of the run, and its
+     *  largest axis; m, IMU1 axes. Accuracy after a fault, not only counters. */
+    double disp_err_rms_last1s_m[3];
+    double disp_err_max_m;
 } can_run_result_t;
 
 void can_run_opts_default(can_run_opts_t *o);
