@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "vpms/cancodec.h"
+#include "vpms/errmodel.h"
 #include "vpms/geodesy.h"
 #include "vpms/hpf.h"
 #include "vpms/mech.h"
@@ -495,6 +496,127 @@ static void test_cancodec_bad_arguments(void **state)
     assert_true(smp.u.ds.t_us == 1234);
 }
 
+/* ---- error models: NULL, non-finite, wrong kind, outputs untouched --------------- */
+
+static void test_errmodel_bad_arguments(void **state)
+{
+    (void)state;
+    vpms_config_t c;
+    vpms_config_default(&c);
+    static vpms_em_model_t m2, m1, mbad;
+    assert_int_equal(vpms_em_model_init(&m2, VPMS_EM_IMU2, &c.imu[1], &c.ds, &c.ns, &c.init[1]), VPMS_OK);
+    assert_int_equal(vpms_em_model_init(&m1, VPMS_EM_IMU1, &c.imu[0], &c.ds, &c.ns, &c.init[0]), VPMS_OK);
+    assert_int_equal(vpms_em_model_init(NULL, VPMS_EM_IMU2, &c.imu[1], &c.ds, &c.ns, &c.init[1]), VPMS_E_NULL);
+    assert_int_equal(vpms_em_model_init(&mbad, VPMS_EM_IMU2, &c.imu[1], &c.ds, NULL, &c.init[1]), VPMS_E_NULL);
+    assert_int_equal(vpms_em_model_init(&mbad, VPMS_EM_IMU2, &c.imu[1], &c.ds, &c.ns, NULL), VPMS_E_NULL);
+    c.imu[1].gyro_markov_tau_s = INFINITY;
+    assert_int_not_equal(vpms_em_model_init(&mbad, VPMS_EM_IMU2, &c.imu[1], &c.ds, &c.ns, &c.init[1]), VPMS_OK);
+    vpms_config_default(&c);
+    memset(&mbad, 0, sizeof mbad);
+    mbad.kind = VPMS_EM_IMU2; /* sizes of neither filter: not initialised */
+    /* permutation: out of range */
+    assert_int_equal(vpms_em_internal_index(VPMS_EM_IMU2, -1), -1);
+    assert_int_equal(vpms_em_internal_index(VPMS_EM_IMU2, VPMS_X2_N), -1);
+    assert_int_equal(vpms_em_internal_index((vpms_em_kind_t)7, 0), -1);
+    assert_int_equal(vpms_em_paper_index(VPMS_EM_IMU1, VPMS_X1_N), -1);
+    assert_int_equal(vpms_em_paper_index(VPMS_EM_IMU1, -3), -1);
+    for (int k = 0; k < VPMS_X1_N; ++k) {
+        assert_int_equal(vpms_em_paper_index(VPMS_EM_IMU1, vpms_em_internal_index(VPMS_EM_IMU1, k)), k);
+    }
+    /* accumulator */
+    vpms_em_accum_t acc;
+    vpms_em_accum_reset(&acc);
+    vpms_em_accum_reset(NULL);
+    double a[3][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } }, w[3] = { 0, 0, 0 }, f[3] = { 0, 9.8, 0 };
+    double r[3] = { 6.4e6, 0, 0 };
+    assert_int_equal(vpms_em_accum_add(NULL, a, w, f, r), VPMS_E_NULL);
+    assert_int_equal(vpms_em_accum_add(&acc, a, w, f, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_accum_add(&acc, NULL, w, f, r), VPMS_E_NULL);
+    a[1][2] = NAN;
+    assert_int_equal(vpms_em_accum_add(&acc, a, w, f, r), VPMS_E_NONFINITE);
+    a[1][2] = 0.0;
+    r[2] = INFINITY;
+    assert_int_equal(vpms_em_accum_add(&acc, a, w, f, r), VPMS_E_NONFINITE);
+    r[2] = 0.0;
+    vpms_em_lin_t lin;
+    assert_int_equal(vpms_em_accum_mean(NULL, &lin), VPMS_E_NULL);
+    assert_int_equal(vpms_em_accum_mean(&acc, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_accum_add(&acc, a, w, f, r), VPMS_OK);
+    assert_int_equal(vpms_em_accum_mean(&acc, &lin), VPMS_OK);
+    assert_true(lin.f_ecef_mps2[1] == 9.8);
+    /* continuous model */
+    static double F[VPMS_EM_N_MAX][VPMS_EM_N_MAX], G[VPMS_EM_N_MAX][VPMS_EM_Q_MAX];
+    assert_int_equal(vpms_em_continuous(NULL, &lin, F, G), VPMS_E_NULL);
+    assert_int_equal(vpms_em_continuous(&m2, &lin, F, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_continuous(&mbad, &lin, F, G), VPMS_E_CONFIG);
+    vpms_em_lin_t lbad = lin;
+    lbad.r_ecef_m[0] = 10.0; /* inside the Earth */
+    assert_int_equal(vpms_em_continuous(&m2, &lbad, F, G), VPMS_E_RANGE);
+    lbad = lin;
+    lbad.a_body_to_ecef[2][1] = NAN;
+    assert_int_equal(vpms_em_continuous(&m2, &lbad, F, G), VPMS_E_NONFINITE);
+    /* UD model view */
+    static vpms_em_disc_t d;
+    vpms_ud_model_t um;
+    memset(&d, 0, sizeof d);
+    assert_int_equal(vpms_em_ud_model(NULL, &um), VPMS_E_NULL);
+    assert_int_equal(vpms_em_ud_model(&d, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_ud_model(&d, &um), VPMS_E_CONFIG); /* sizes of no filter */
+    d.n = VPMS_X1_N;
+    d.nm = VPMS_EM1_NM;
+    d.nb = VPMS_EM2_NB;
+    assert_int_equal(vpms_em_ud_model(&d, &um), VPMS_E_CONFIG);
+    /* estimates and corrections */
+    vpms_em_estimates_t e2, e1, ebad;
+    assert_int_equal(vpms_em_estimates_init(NULL, &m2), VPMS_E_NULL);
+    assert_int_equal(vpms_em_estimates_init(&ebad, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_estimates_init(&ebad, &mbad), VPMS_E_CONFIG);
+    assert_int_equal(vpms_em_estimates_init(&e2, &m2), VPMS_OK);
+    assert_int_equal(vpms_em_estimates_init(&e1, &m1), VPMS_OK);
+    double wo[3] = { 7, 7, 7 }, fo[3] = { 7, 7, 7 }, wn[3] = { 0, NAN, 0 };
+    assert_int_equal(vpms_em_correct_imu(NULL, w, f, wo, fo), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_imu(&e2, w, f, wo, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_imu(&e2, wn, f, wo, fo), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_correct_imu(&e2, w, wn, wo, fo), VPMS_E_NONFINITE);
+    assert_true(wo[1] == 7.0 && fo[1] == 7.0); /* untouched */
+    assert_int_equal(vpms_em_correct_ds(NULL, w, wo), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_ds(&e2, w, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_lever(NULL, w, wo), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_lever(&e1, NULL, wo), VPMS_E_NULL);
+    double dx[VPMS_EM_N_MAX];
+    memset(dx, 0, sizeof dx);
+    assert_int_equal(vpms_em_apply_correction(NULL, dx), VPMS_E_NULL);
+    assert_int_equal(vpms_em_apply_correction(&e2, NULL), VPMS_E_NULL);
+    ebad = e2;
+    ebad.kind = (vpms_em_kind_t)5;
+    assert_int_equal(vpms_em_apply_correction(&ebad, dx), VPMS_E_CONFIG);
+    /* innovations */
+    double z[3] = { 9, 9, 9 }, rk[3] = { 0, 0, 8.5 }, r1[3] = { 0, 0, 1.1 }, rn[3] = { 6.4e6, 0, 0 };
+    double rbad[3] = { 6.4e6, NAN, 0 };
+    assert_int_equal(vpms_em_innovation_imu2(NULL, r, rn, a, rk, r1, z, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, r, rn, a, rk, NULL, z, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, r, rn, a, rk, r1, NULL, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu2(&e1, r, rn, a, rk, r1, z, NULL), VPMS_E_STATE);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, rbad, rn, a, rk, r1, z, NULL), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, r, rn, a, rk, rbad, z, NULL), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_innovation_imu1(NULL, r, rn, a, r1, z), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu1(&e1, r, rn, NULL, r1, z), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu1(&e2, r, rn, a, r1, z), VPMS_E_STATE);
+    assert_int_equal(vpms_em_innovation_imu1(&e1, r, rbad, a, r1, z), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_innovation_imu1(&e1, r, rn, a, rbad, z), VPMS_E_NONFINITE);
+    assert_true(z[0] == 9.0 && z[2] == 9.0);
+    /* measurement matrix */
+    static double h[3][VPMS_EM_N_MAX];
+    double l1[3][3];
+    assert_int_equal(vpms_em_measurement(NULL, a, rk, h, l1), VPMS_E_NULL);
+    assert_int_equal(vpms_em_measurement(&m2, a, rk, h, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_measurement(&m2, NULL, rk, h, l1), VPMS_E_NULL);
+    a[0][0] = INFINITY;
+    assert_int_equal(vpms_em_measurement(&m2, a, rk, h, l1), VPMS_E_NONFINITE);
+    a[0][0] = 1.0;
+    assert_int_equal(vpms_em_measurement(&m2, a, rbad, h, l1), VPMS_E_NONFINITE);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -506,6 +628,7 @@ int main(void)
         cmocka_unit_test(test_geodesy_bad_arguments),
         cmocka_unit_test(test_hpf_bad_input),
         cmocka_unit_test(test_cancodec_bad_arguments),
+        cmocka_unit_test(test_errmodel_bad_arguments),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
