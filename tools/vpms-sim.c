@@ -65,6 +65,7 @@ static const cli_opt_t OPTS[] = {
     {"--ns-jitter-us", "US", ">= 0", "NS time-stamp error sigma"},
     {"--ns-carry", "MODE", "ns|imu1|blend|mount; default blend", "filter: how the NS attitude is carried between its samples"},
     {"--att-lever", "RAD", "0..0.1", "filter: carried NS attitude sigma times the lever arms"},
+    {"--fault", "KIND:T0:DUR[:ARG]", "s; repeatable, kinds below", "inject a fault into the sample stream (not with --lcm)"},
     {NULL, NULL, NULL, NULL},
 };
 
@@ -221,8 +222,15 @@ int main(int argc, char **argv)
     int quiet = 0;
     int truth = 1;
     const char *write_config = NULL;
+    static sim_fault_t faults[SIM_MAX_FAULTS];
+    unsigned n_faults = 0;
     const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
     if (pre >= 0) {
+        for (int i = 1; pre == 0 && i < argc; ++i) {
+            if (strcmp(argv[i], "--help") == 0) {
+                sim_fault_help(stdout);
+            }
+        }
         return pre;
     }
     for (int i = 1; i < argc; ++i) {
@@ -263,6 +271,17 @@ int main(int argc, char **argv)
             out_dir = v;
         } else if (strcmp(a, "--lcm") == 0) {
             lcm_url = v;
+        } else if (strcmp(a, "--fault") == 0) {
+            char err[256];
+            if (n_faults >= SIM_MAX_FAULTS) {
+                fprintf(stderr, "vpms-sim: at most %d faults\n", SIM_MAX_FAULTS);
+                return 2;
+            }
+            if (!sim_fault_parse(v, &faults[n_faults], err, sizeof err)) {
+                fprintf(stderr, "vpms-sim: %s\n", err);
+                return 2;
+            }
+            ++n_faults;
         } else if (strcmp(a, "--can") == 0) {
             can_iface = v;
         } else if (strcmp(a, "--speed") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
@@ -331,6 +350,8 @@ int main(int argc, char **argv)
         return write_scenario_config(&rc, write_config);
     }
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
+    rc.faults = faults;
+    rc.n_faults = n_faults;
     rc.progress = quiet ? 0 : (isatty(fileno(stderr)) ? 1 : 2);
     if (can_iface != NULL) {
         can_sim_opts_t co;
@@ -339,6 +360,8 @@ int main(int argc, char **argv)
         co.seed = rc.seed;
         co.duration_s = rc.duration_s;
         co.window_ticks = 40; /* paced by the consumer's FLOW frames */
+        co.faults = faults;
+        co.n_faults = n_faults;
         return can_sim_stream(can_iface, &co, stdout);
     }
     if (lcm_url != NULL) {
@@ -352,6 +375,10 @@ int main(int argc, char **argv)
         sc.speed = speed;
         sc.truth = truth;
         sc.progress = !quiet;
+        if (n_faults > 0u) {
+            fprintf(stderr, "vpms-sim: --fault is not applied to --lcm streams\n");
+            return 2;
+        }
         lcm_t *lcm = lcm_create(lcm_url);
         if (lcm == NULL) {
             fprintf(stderr, "vpms-sim: cannot open LCM %s\n", lcm_url);
@@ -411,6 +438,22 @@ int main(int argc, char **argv)
         return 1;
     }
     print_table(&rc, &res);
+    if (n_faults > 0u) {
+        static const char *const sname[VPMS_N_SENSORS] = { "IMU1", "IMU2", "DS", "NS" };
+        printf("\nfaults injected (run 0):\n");
+        for (unsigned j = 0; j < n_faults; ++j) {
+            char spec[128];
+            sim_fault_format(&faults[j], spec, sizeof spec);
+            printf("  %-32s %llu sample(s) hit\n", spec, (unsigned long long)res.fault_injected[j]);
+        }
+        printf("health at the end (run 0): accepted nonfinite range time late gate full missing\n");
+        for (int k = 0; k < VPMS_N_SENSORS; ++k) {
+            const vpms_sensor_health_t *h = &res.health[k];
+            printf("  %-4s %9u %9u %5u %5u %4u %6u %4u %7u\n", sname[k], h->accepted,
+                   h->rejected_nonfinite, h->rejected_range, h->rejected_time, h->rejected_late,
+                   h->rejected_gate, h->rejected_full, h->missing);
+        }
+    }
     const double wall = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     const double simulated = rc.duration_s * (double)rc.runs;
     printf("\nspeed: %.1f s simulated in %.2f s wall: %.0fx real time\n", simulated, wall,
