@@ -97,6 +97,10 @@ void vlcm_output_to_msg(const vpms_output_t *o, int64_t seq, vpms_output_msg_t *
     CP(m->vel_sigma_mps, o->vel_sigma_mps);
     CP(m->acc_sigma_mps2, o->acc_sigma_mps2);
     CP(m->dispvel_cov, o->dispvel_cov);
+    CP(m->vel_rel_body1_mps, o->vel_rel_body1_mps);
+    CP(m->acc_rel_body1_mps2, o->acc_rel_body1_mps2);
+    CP(m->vel_rel_sigma_mps, o->vel_rel_sigma_mps);
+    CP(m->acc_rel_sigma_mps2, o->acc_rel_sigma_mps2);
 }
 
 void vlcm_output_from_msg(const vpms_output_msg_t *m, vpms_output_t *o)
@@ -112,6 +116,10 @@ void vlcm_output_from_msg(const vpms_output_msg_t *m, vpms_output_t *o)
     CP(o->vel_sigma_mps, m->vel_sigma_mps);
     CP(o->acc_sigma_mps2, m->acc_sigma_mps2);
     CP(o->dispvel_cov, m->dispvel_cov);
+    CP(o->vel_rel_body1_mps, m->vel_rel_body1_mps);
+    CP(o->acc_rel_body1_mps2, m->acc_rel_body1_mps2);
+    CP(o->vel_rel_sigma_mps, m->vel_rel_sigma_mps);
+    CP(o->acc_rel_sigma_mps2, m->acc_rel_sigma_mps2);
 }
 
 static void filter_to_msg(const vpms_filter_report_t *f, vpms_filter_health_msg_t *m)
@@ -228,6 +236,10 @@ const char *vlcm_output_diff(const vpms_output_t *a, const vpms_output_t *b)
     DIFF(dyn_disp_body1_m);
     DIFF(disp_sigma_m);
     DIFF(vel_sigma_mps);
+    DIFF(vel_rel_body1_mps);
+    DIFF(acc_rel_body1_mps2);
+    DIFF(vel_rel_sigma_mps);
+    DIFF(acc_rel_sigma_mps2);
     DIFF(acc_sigma_mps2);
     DIFF(dispvel_cov);
     for (int i = 0; i < VPMS_N_IMU; ++i) {

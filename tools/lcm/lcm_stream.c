@@ -139,6 +139,8 @@ vpms_status_t vlcm_stream_tick(vlcm_stream_t *s, lcm_t *lcm)
         memcpy(m.vel_body1_mps, tr.vel_body1_mps, sizeof m.vel_body1_mps);
         memcpy(m.acc_body1_mps2, tr.acc_body1_mps2, sizeof m.acc_body1_mps2);
         memcpy(m.dyn_disp_body1_m, tr.dyn_disp_body1_m, sizeof m.dyn_disp_body1_m);
+        memcpy(m.vel_rel_body1_mps, tr.vel_rel_body1_mps, sizeof m.vel_rel_body1_mps);
+        memcpy(m.acc_rel_body1_mps2, tr.acc_rel_body1_mps2, sizeof m.acc_rel_body1_mps2);
         memcpy(m.r_k1_ns_m, tr.r_k1_ns_m, sizeof m.r_k1_ns_m);
         memcpy(m.r_k2_ns_m, tr.r_k2_ns_m, sizeof m.r_k2_ns_m);
         for (int i = 0; i < VPMS_N_IMU; ++i) {

@@ -207,7 +207,10 @@ int main(int argc, char **argv)
                     "disp_sigma_x_m,disp_sigma_y_m,disp_sigma_z_m,"
                     "vel_sigma_x_mps,vel_sigma_y_mps,vel_sigma_z_mps,"
                     "acc_sigma_x_mps2,acc_sigma_y_mps2,acc_sigma_z_mps2,"
-                    "disp_true_x_m,disp_true_y_m,disp_true_z_m,nees\n");
+                    "disp_true_x_m,disp_true_y_m,disp_true_z_m,nees,"
+                    "vel_rel_err_x_mps,vel_rel_err_y_mps,vel_rel_err_z_mps,"
+                    "acc_rel_err_x_mps2,acc_rel_err_y_mps2,acc_rel_err_z_mps2,"
+                    "vel_rel_true_x_mps,vel_rel_true_y_mps,vel_rel_true_z_mps\n");
         fprintf(fs, "t_s");
         for (int i = 1; i <= 2; ++i) {
             const char *ax = "xyz";
@@ -257,7 +260,12 @@ int main(int argc, char **argv)
             if (!sim_nees6(e6, o->dispvel_cov, &nees)) {
                 nees = -1.0;
             }
-            fprintf(fe, ",%.9g\n", nees);
+            fprintf(fe, ",%.9g", nees);
+            double evr[3], ear[3];
+            v3diff(fe, o->vel_rel_body1_mps, tr->vel_rel_body1_mps, evr);
+            v3diff(fe, o->acc_rel_body1_mps2, tr->acc_rel_body1_mps2, ear);
+            v3(fe, tr->vel_rel_body1_mps, 1.0);
+            fprintf(fe, "\n");
             ++n_err;
         }
         if (o->tick % est_every == 0 && r->have_health) {
