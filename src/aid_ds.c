@@ -25,9 +25,14 @@ void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3]
     if (st == VPMS_OK) {
         st = vpms_em_measurement(&f2->model, a_ns, r_k2c, h, l1);
     }
+    double z_raw[3];
+    vpms_v3_copy(z, z_raw); /* sys_measure whitens z in place */
     if (st == VPMS_OK) {
         sys_dx_prior(s, f2, dx);
         st = sys_measure(s, f2, z, h, l1, dx, &gated);
+    }
+    if (st == VPMS_OK) {
+        sys_guard_note(s, VPMS_IMU2, gated, z_raw);
     }
     if (st == VPMS_OK && gated) {
         s->health[VPMS_SENSOR_DS].rejected_gate++;

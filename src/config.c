@@ -75,6 +75,14 @@ void vpms_config_default(vpms_config_t *cfg)
     cfg->ns.virtual_sigma_m = 0.01;
     cfg->ns.max_age_s = 0.5;
     cfg->ns.attitude_sigma_rad = 5e-4;
+    cfg->integrity.stuck_count = 4;
+    cfg->integrity.time_lead_max_s = 0.2;
+    cfg->integrity.clock_step_confirm_s = 0.02;
+    cfg->integrity.recovery_gate_s = 2.0;
+    cfg->integrity.ns_step_confirm_s = 1.0;
+    cfg->integrity.coast_mean_tau_s = 1.0;
+    cfg->integrity.ds_max_age_s = 0.5;
+    cfg->integrity.settle_s = 2.0;
 }
 
 /* Finite and within [lo, hi]. */
@@ -181,5 +189,16 @@ vpms_status_t vpms_config_validate(const vpms_config_t *cfg, const char **bad_fi
     CHECK(in_range(cfg->ns.virtual_sigma_m, 1e-6, 10.0), "ns.virtual_sigma_m");
     CHECK(in_range(cfg->ns.max_age_s, 1e-3, 10.0), "ns.max_age_s");
     CHECK(in_range(cfg->ns.attitude_sigma_rad, 0.0, 0.1), "ns.attitude_sigma_rad");
+    const vpms_integrity_config_t *ig = &cfg->integrity;
+    CHECK(ig->stuck_count <= 1000000u, "integrity.stuck_count");
+    CHECK(in_range(ig->time_lead_max_s, 1e-3, 60.0), "integrity.time_lead_max_s");
+    CHECK(in_range(ig->clock_step_confirm_s, 2.0 / (double)cfg->imu_rate_hz, 1.0),
+          "integrity.clock_step_confirm_s");
+    CHECK(in_range(ig->recovery_gate_s, 0.1, 60.0), "integrity.recovery_gate_s");
+    CHECK(in_range(ig->ns_step_confirm_s, 0.1, 60.0) && ig->ns_step_confirm_s < ig->recovery_gate_s,
+          "integrity.ns_step_confirm_s");
+    CHECK(in_range(ig->coast_mean_tau_s, 0.01, 100.0), "integrity.coast_mean_tau_s");
+    CHECK(in_range(ig->ds_max_age_s, 0.01, 60.0), "integrity.ds_max_age_s");
+    CHECK(in_range(ig->settle_s, 0.0, 60.0), "integrity.settle_s");
     return VPMS_OK;
 }

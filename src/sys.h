@@ -10,6 +10,8 @@
  *   sys_correct.c  correction: closed-loop feedback (eq. 8.1), open loop (eq. 7.9)
  *   sys_output.c   outputs: eq. 8.2, their covariance, the filter reports
  *   sys_init.c     set-up
+ *   sys_integrity.c  fault handling: coasting model, covariance inflation and
+ *                  reset, lock-out recovery, NS steps, the validity rule
  */
 #ifndef VPMS_SRC_SYS_H
 #define VPMS_SRC_SYS_H
@@ -54,6 +56,26 @@ typedef struct {
     int bad;                   /* covariance failed its check: updates stopped */
 } filt_t;
 
+/* Fault handling of one IMU (sys_intake.c, sys_integrity.c). */
+typedef struct {
+    double mean[6], var[6];    /* running mean / variance of (w, f) samples, body */
+    uint32_t n;                /* samples in the statistics (saturates) */
+    double last[6];            /* values of the last sample that passed the value checks */
+    int have_last;
+    uint32_t repeats;          /* consecutive bit-identical repeats of it */
+    uint32_t coast_ticks;      /* consecutive coasted ticks (0: not coasting) */
+    double q_add[6];           /* coast variance for the next time update, body axes */
+} imu_guard_t;
+
+/* Lock-out watch of one filter's position aiding. */
+typedef struct {
+    int64_t last_ok_us;        /* tick time of the last accepted position update */
+    uint32_t gated_run;        /* epochs in a row with the position update gated */
+    int64_t gated_since_us;
+    int gated_now;             /* gated at this epoch */
+    double z_ecef[3];          /* raw innovation of that gated update, ECS */
+} aid_guard_t;
+
 /* The system. */
 struct vpms_sys {
     uint32_t magic;
@@ -85,6 +107,21 @@ struct vpms_sys {
     double dispvel_cov[6][6];
     double acc_var[3];
     vpms_filter_report_t report[VPMS_N_IMU];
+    /* fault handling (sys_integrity.c) */
+    imu_guard_t ig[VPMS_N_IMU];
+    aid_guard_t ag[VPMS_N_IMU];
+    int t_streak[VPMS_N_SENSORS];        /* only time-rejected samples since t_since_us */
+    int64_t t_since_us[VPMS_N_SENSORS];  /* tick time when that streak began */
+    int64_t t_off_us[VPMS_N_SENSORS];    /* offset of its last sample to the tick grid */
+    int64_t last_ds_ok_us;               /* last accepted DS update */
+    int64_t last_event_us;               /* last reset, NS step or clock step */
+    int have_event;
+    int last_event_clock;                /* ... and it was a clock step */
+    int64_t last_degraded_us;            /* last tick with an integrity flag */
+    int have_degraded;
+    int64_t ns_step_since_us;            /* both filters gated alike since */
+    uint32_t ns_step_run;
+    vpms_integrity_counters_t icnt;
 };
 
 /* Navigation solution of one IMU as corrected: closed loop it is the
@@ -169,6 +206,26 @@ void sys_open_loop_after_epoch(struct vpms_sys *s);
 void sys_propagate_nav_dx(struct vpms_sys *s, int which);
 /* The corrected navigation solution of one IMU. */
 void sys_nav_of(const struct vpms_sys *s, int which, nav_t *nv);
+
+/* ---- sys_integrity.c: fault handling ---- */
+/* A sample accepted at its tick: into the running statistics. */
+void sys_coast_observe(struct vpms_sys *s, int which, const double w[3], const double f[3]);
+/* A tick without a valid sample: the coasting sample (running mean, else the
+ * held one) into w, f; the coast variance is booked for the next time update. */
+void sys_coast_sample(struct vpms_sys *s, int which, double w[3], double f[3]);
+/* Add the booked coast variance of filter `which` to the white-noise Q1 of
+ * the model um (q1 is the caller's array that um->q1 then points to). */
+void sys_coast_inflate(struct vpms_sys *s, int which, const vpms_em_disc_t *d, vpms_ud_model_t *um,
+                       double q1[VPMS_EM_QW]);
+/* A position update of filter `which` at this epoch: accepted, or gated with
+ * raw innovation z_raw (ECS). */
+void sys_guard_note(struct vpms_sys *s, int which, int gated, const double z_raw[3]);
+/* After the aiding of an epoch at t: NS steps and lock-out recoveries. */
+void sys_integrity_epoch(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst);
+/* Move every time stamp the system holds by shift_us (clock step). */
+void sys_clock_resync(struct vpms_sys *s, int64_t shift_us);
+/* Integrity flags of the tick at t (VPMS_INV_*); also tracks settling. */
+uint32_t sys_integrity_flags(struct vpms_sys *s, int64_t t_us, int have_base);
 
 /* ---- sys_output.c: outputs ---- */
 /* The outputs of tick k at t (eq. 8.2, the high-pass, their covariance and the

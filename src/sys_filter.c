@@ -40,12 +40,16 @@ static vpms_status_t time_update(struct vpms_sys *s, filt_t *f)
 {
     vpms_em_lin_t lin;
     vpms_ud_model_t um;
+    double q1_coast[VPMS_EM_QW];
     vpms_status_t st = vpms_em_accum_mean(&f->acc, &lin);
     if (st == VPMS_OK) {
         st = vpms_em_discretize(&f->model, &lin, sys_filter_step_s(s), (int)s->cfg.phi_order, &f->disc);
     }
     if (st == VPMS_OK) {
         st = vpms_em_ud_model(&f->disc, &um);
+    }
+    if (st == VPMS_OK) { /* a coasted interval: its variance (sys_integrity.c) */
+        sys_coast_inflate(s, (int)(f - s->filt), &f->disc, &um, q1_coast);
     }
     if (st == VPMS_OK) {
         st = vpms_ud_time_update(&f->ud, &um, s->work, WORK_LEN);
@@ -164,6 +168,7 @@ void sys_filter_epoch(struct vpms_sys *s, int64_t t_us, int time_update_due, vpm
     }
     sys_ds_for_epoch(s, t_us);
     epoch_aiding(s, t_us, worst);
+    sys_integrity_epoch(s, t_us, worst); /* NS steps, lock-out recovery */
     for (int i = 0; i < VPMS_N_IMU; ++i) {
         size_t bad_index = 0;
         if (sys_has_imu(s, i) && !s->filt[i].bad && vpms_ud_check(&s->filt[i].ud, &bad_index) != VPMS_OK) {

@@ -99,6 +99,9 @@ vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_in
         memset(s, 0, sizeof *s);
         return st;
     }
+    s->last_ds_ok_us = cfg->t0_us;
+    s->ag[VPMS_IMU1].last_ok_us = cfg->t0_us;
+    s->ag[VPMS_IMU2].last_ok_us = cfg->t0_us;
     s->magic = SYS_MAGIC;
     return VPMS_OK;
 }

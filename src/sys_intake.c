@@ -4,6 +4,7 @@
  * takes the sample due in its window [t - P/2, t + P - P/2).
  */
 #include <math.h>
+#include <string.h>
 
 #include "sys.h"
 #include "vpms/geodesy.h"
@@ -27,12 +28,28 @@ static void ring_pop(ring_t *r)
  * difference the system forms can overflow int64 (+-2^61 us is 73 000 years). */
 #define TIME_SPAN_US ((int64_t)1 << 61)
 
-/* Common time checks: strictly after the previous sample of this sensor, and not
- * older than the tick already processed (half a period of tolerance). */
+/* How far ahead of the tick being processed a sample may be stamped: the
+ * configured lead, for an IMU at most half its queue (a farther one could
+ * only fill the queue and push out the good samples after it). */
+static int64_t lead_max_us(const struct vpms_sys *s, vpms_sensor_t id)
+{
+    int64_t lead = (int64_t)(s->cfg.integrity.time_lead_max_s * 1e6);
+    if (id == VPMS_SENSOR_IMU1 || id == VPMS_SENSOR_IMU2) {
+        const int64_t q = (int64_t)(VPMS_QUEUE_LEN / 2) * s->period_us;
+        lead = (q < lead) ? q : lead;
+    }
+    return lead;
+}
+
+/* Common time checks: not far ahead of the tick being processed (judged on
+ * its own: a single wild stamp does not reject the good samples after it),
+ * strictly after the previous sample of this sensor, and not older than the
+ * tick already processed (half a period of tolerance). */
 static vpms_status_t check_time(struct vpms_sys *s, vpms_sensor_t id, int64_t t_us)
 {
     vpms_sensor_health_t *h = &s->health[id];
     if (t_us < s->cfg.t0_us - TIME_SPAN_US || t_us > s->cfg.t0_us + TIME_SPAN_US ||
+        t_us > sys_tick_time_us(s, s->tick) + lead_max_us(s, id) ||
         (s->pushed_any[id] && t_us <= s->last_push_us[id])) {
         h->rejected_time++;
         return VPMS_E_TIME;
@@ -55,6 +72,62 @@ static void note_push(struct vpms_sys *s, vpms_sensor_t id, int64_t t_us)
 {
     s->pushed_any[id] = 1;
     s->last_push_us[id] = t_us;
+    s->t_streak[id] = 0;
+}
+
+/* A sample of sensor id rejected for its time stamp (too far ahead, out of
+ * order, late, or filling the queue). Clock step: when every IMU in use and
+ * the DS (once it has sent anything) have had only such samples for
+ * clock_step_confirm_s, all off the tick grid by the same amount, the clock
+ * of all sensors has stepped: the grid follows it. @return 1 after a resync. */
+static int time_reject(struct vpms_sys *s, vpms_sensor_t id, int64_t t_us)
+{
+    const int64_t now = sys_tick_time_us(s, s->tick);
+    if (!s->t_streak[id]) {
+        s->t_streak[id] = 1;
+        s->t_since_us[id] = now;
+    }
+    s->t_off_us[id] = t_us - now;
+    const int64_t confirm = (int64_t)(s->cfg.integrity.clock_step_confirm_s * 1e6);
+    const int64_t off = s->t_off_us[id];
+    if (off < 2 * s->period_us && off > -2 * s->period_us) {
+        return 0; /* on the grid: a late or duplicate sample, not a step */
+    }
+    for (int k = 0; k < VPMS_N_SENSORS; ++k) {
+        const int needed = (k == VPMS_SENSOR_IMU2) || (k == VPMS_SENSOR_IMU1 && s->cfg.use_imu1) ||
+                           (k == VPMS_SENSOR_DS && s->pushed_any[k]);
+        if (!needed) {
+            continue;
+        }
+        const int64_t d = s->t_off_us[k] - off;
+        if (!s->t_streak[k] || now - s->t_since_us[k] < confirm || d > 3 * s->period_us ||
+            d < -3 * s->period_us) {
+            return 0;
+        }
+    }
+    /* the tick grid moves to the new clock, rounded to whole ticks (the
+     * sample windows take the rest) */
+    const int64_t p = s->period_us;
+    const int64_t shift = ((off >= 0) ? (off + p / 2) : (off - p / 2)) / p * p;
+    sys_clock_resync(s, shift);
+    return 1;
+}
+
+/* Stuck IMU: bit-identical to the previous sample (all six values). */
+static int imu_stuck(struct vpms_sys *s, int which, const vpms_imu_sample_t *smp)
+{
+    imu_guard_t *g = &s->ig[which];
+    double v[6];
+    vpms_v3_copy(smp->w_body_rad_s, v);
+    vpms_v3_copy(smp->f_body_mps2, &v[3]);
+    if (g->have_last && memcmp(v, g->last, sizeof v) == 0) {
+        g->repeats += (g->repeats < UINT32_MAX) ? 1u : 0u;
+    } else {
+        g->repeats = 0;
+        memcpy(g->last, v, sizeof v);
+        g->have_last = 1;
+    }
+    return s->cfg.integrity.stuck_count > 0u && g->repeats >= s->cfg.integrity.stuck_count;
 }
 
 vpms_status_t vpms_push_imu(vpms_t *sys, int which, const vpms_imu_sample_t *smp)
@@ -87,8 +160,15 @@ vpms_status_t vpms_push_imu(vpms_t *sys, int which, const vpms_imu_sample_t *smp
         }
     }
     vpms_status_t st = check_time(s, id, smp->t_us);
+    if (st != VPMS_OK && time_reject(s, id, smp->t_us)) {
+        st = check_time(s, id, smp->t_us); /* on the re-synchronised grid */
+    }
     if (st != VPMS_OK) {
         return st;
+    }
+    if (imu_stuck(s, which, smp)) {
+        h->rejected_stuck++;
+        return VPMS_E_RANGE;
     }
     s->imu_q[which][ring_push_slot(&s->ring[id])] = *smp;
     note_push(s, id, smp->t_us);
@@ -116,6 +196,9 @@ vpms_status_t vpms_push_ds(vpms_t *sys, const vpms_ds_sample_t *smp)
         }
     }
     vpms_status_t st = check_time(s, VPMS_SENSOR_DS, smp->t_us);
+    if (st != VPMS_OK && time_reject(s, VPMS_SENSOR_DS, smp->t_us)) {
+        st = check_time(s, VPMS_SENSOR_DS, smp->t_us);
+    }
     if (st != VPMS_OK) {
         return st;
     }
@@ -191,8 +274,14 @@ void sys_imu_sample_for_tick(struct vpms_sys *s, int which, int64_t t_us, double
         s->have_held[which] = 1;
         ring_pop(&s->ring[id]);
         s->health[id].accepted++;
+        sys_coast_observe(s, which, s->held[which].w_body_rad_s, s->held[which].f_body_mps2);
     } else {
         s->health[id].missing++;
+        if (s->have_held[which]) {
+            /* missing, non-finite or stuck: coast (sys_integrity.c) */
+            sys_coast_sample(s, which, w, f);
+            return;
+        }
     }
     if (s->have_held[which]) {
         vpms_v3_copy(s->held[which].w_body_rad_s, w);

@@ -266,9 +266,14 @@ void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms
         vpms_v3_zero(disp);
         vpms_v3_zero(dyn);
     }
+    const uint32_t flags = sys_integrity_flags(s, t_us, have_base);
     if (out == NULL) {
         return;
     }
+    out->integrity = flags;
+    out->valid = (flags == 0u);
+    out->ds_age_s = (double)(t_us - s->last_ds_ok_us) * 1e-6;
+    out->counters = s->icnt;
     double v_e[3], a_e[3];
     out->t_us = t_us;
     out->tick = k;

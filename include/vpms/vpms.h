@@ -146,6 +146,44 @@ typedef struct {
     double attitude_sigma_rad;
 } vpms_ns_spec_t;
 
+/** Fault handling and integrity (issue 10). Times in s of the tick clock. */
+typedef struct {
+    /** Bit-identical consecutive samples of one IMU (all six values): from the
+     *  stuck_count-th repeat on they are rejected (health.rejected_stuck,
+     *  VPMS_E_RANGE) and the tick coasts. A vibrating IMU never repeats; 0
+     *  disables. Default 4. */
+    uint32_t stuck_count;
+    /** A sample stamped more than this ahead of the tick being processed is
+     *  rejected on its own (rejected_time); later good samples are not
+     *  affected. Default 0.2 s; 1e-3..60. */
+    double time_lead_max_s;
+    /** Clock step: when every IMU in use has had only time-rejected samples
+     *  (too far ahead, late or out of order) for this long, all with the same
+     *  offset to the tick grid (within 2 ticks), the grid is moved by that
+     *  offset (counted, VPMS_INV_CLOCK_STEP). Default 0.02 s; 2 ticks..1 s. */
+    double clock_step_confirm_s;
+    /** A filter whose position aiding (NS for IMU1, DS for IMU2) has been
+     *  gated without an accepted update for this long is reset from NS + DS:
+     *  position, velocity (IMU1: and attitude from the NS), its navigation
+     *  covariance block back to cfg.init. Default 2 s; 0.1..60. */
+    double recovery_gate_s;
+    /** NS step: the NS position innovations of both filters gated and equal
+     *  (within 5 sigma + 0.1 m) for this long move both mechanisations by the
+     *  step, as one reset (the relative outputs are not touched). Must be
+     *  below recovery_gate_s. Default 1 s; 0.1..60. */
+    double ns_step_confirm_s;
+    /** Time constant of the running mean and variance of each IMU's samples:
+     *  a coasted tick uses the mean, and the filter's navigation covariance
+     *  grows by the variance over the coast. Default 1 s; 0.01..100. */
+    double coast_mean_tau_s;
+    /** The DS update older than this: VPMS_INV_DS_STALE. Default 0.5 s;
+     *  0.01..60. */
+    double ds_max_age_s;
+    /** After every degraded condition ends, the outputs stay flagged
+     *  VPMS_INV_SETTLING for this long. Default 2 s; 0..60. */
+    double settle_s;
+} vpms_integrity_config_t;
+
 /** Initial navigation uncertainty of each IMU (eqs. 7.7, 7.8). */
 typedef struct {
     double theta_sigma_rad;
@@ -173,6 +211,7 @@ typedef struct {
     vpms_ds_spec_t ds;
     vpms_ns_spec_t ns;
     vpms_init_sigma_t init[VPMS_N_IMU];
+    vpms_integrity_config_t integrity;
 } vpms_config_t;
 
 /** Fill cfg with the documented defaults (the paper's section 8 figures). */
@@ -201,7 +240,32 @@ typedef struct {
                                       measurement with (counted, not hidden) */
     uint32_t rejected_full;      /**< queue full */
     uint32_t missing;            /**< tick/epoch with no sample: coasted */
+    uint32_t rejected_stuck;     /**< IMU: bit-identical repeat (integrity.stuck_count) */
 } vpms_sensor_health_t;
+
+/** Why the vibration outputs are not valid (vpms_output_t.integrity; 0 = valid). */
+enum {
+    VPMS_INV_COAST_IMU1 = 1u << 0,  /**< IMU1 sample missing, non-finite or stuck this tick: coasting */
+    VPMS_INV_COAST_IMU2 = 1u << 1,  /**< IMU2 likewise */
+    VPMS_INV_STUCK = 1u << 2,       /**< an IMU repeats bit-identical samples */
+    VPMS_INV_STOPPED = 1u << 3,     /**< a filter has stopped (vpms_step returns VPMS_E_NOT_POSDEF) */
+    VPMS_INV_RESET = 1u << 4,       /**< a filter reset or an NS step within settle_s */
+    VPMS_INV_NO_BASE = 1u << 5,     /**< no base (no IMU1 and no usable NS) */
+    VPMS_INV_CLOCK_STEP = 1u << 6,  /**< the tick grid was re-synchronised within settle_s, or
+                                         samples are being rejected for their time stamps */
+    VPMS_INV_DS_STALE = 1u << 7,    /**< no accepted DS update for integrity.ds_max_age_s */
+    VPMS_INV_GATED = 1u << 8,       /**< a filter's position aiding gated 10 epochs in a row */
+    VPMS_INV_NS_STALE = 1u << 9,    /**< no usable NS sample (older than ns.max_age_s) */
+    VPMS_INV_SETTLING = 1u << 10    /**< one of the above ended less than settle_s ago */
+};
+
+/** Fault-handling counters (since vpms_init). */
+typedef struct {
+    uint32_t resets[VPMS_N_IMU]; /**< recoveries of filter i from NS + DS (gate timeout) */
+    uint32_t ns_steps;           /**< lasting NS position steps followed (one reset of both) */
+    uint32_t clock_steps;        /**< tick-grid re-synchronisations */
+    uint32_t coasted_ticks[VPMS_N_IMU]; /**< ticks mechanised without a valid sample */
+} vpms_integrity_counters_t;
 
 typedef struct {
     double gyro_sys_rad_s[3], gyro_sys_sigma[3];
@@ -232,12 +296,21 @@ typedef struct {
     double dispvel_cov[6][6];    /**< covariance of (disp, vel), body1 */
     vpms_filter_report_t filter[VPMS_N_IMU];
     vpms_sensor_health_t health[VPMS_N_SENSORS];
+    /** Integrity of this tick's vibration outputs: 0 = valid, else the
+     *  VPMS_INV_* reasons. Use the outputs only while valid: the rule kept is
+     *  that a valid output's error stays within 5 of its own sigmas on every
+     *  axis (and its sigmas are honest also while invalid). */
+    uint32_t integrity;
+    int valid;                   /**< integrity == 0 */
+    double ds_age_s;             /**< time since the last accepted DS update (since t0 if none) */
+    vpms_integrity_counters_t counters;
 } vpms_output_t;
 
 /* ---- the system ----------------------------------------------------------- */
 
 /** Bytes vpms_t reserves for the private system state: the filters, the
- *  mechanisations and scratch (~50 KB) plus the sample queues (272 B per slot).
+ *  mechanisations, scratch and the fault-handling state (~51 KB) plus the
+ *  sample queues (272 B per slot).
  *  src/sys_init.c checks at compile time that the private state fits and that the
  *  reserve is not more than 4 KiB too large. */
 #define VPMS_SYSTEM_BYTES (52224u + 272u * (unsigned)VPMS_QUEUE_LEN)
@@ -278,7 +351,9 @@ vpms_status_t vpms_push_ns(vpms_t *sys, const vpms_ns_sample_t *s);
 
 /**
  * Run one fixed tick: mechanisation of both IMUs with this tick's samples
- * (a missing one is counted and the last accepted sample is held), and every
+ * (a missing, non-finite or stuck one is counted and the tick coasts on the
+ * running mean of that IMU's recent samples, the filter's covariance growing
+ * by what that can be wrong by), and every
  * filter_divisor ticks the Kalman time update, the DS/NS measurement updates
  * and the correction. Fills out (may be NULL).
  * @return VPMS_OK; VPMS_E_NULL; VPMS_E_STATE (not initialised);
@@ -287,6 +362,14 @@ vpms_status_t vpms_push_ns(vpms_t *sys, const vpms_ns_sample_t *s);
  *         not be made; the system keeps running on the mechanisation. Else the
  *         first error of this tick's steps (e.g. VPMS_E_RANGE from a correction
  *         beyond the mechanisation's limits), the filter having been stopped.
+ *
+ * The status says whether the step could run, not whether its outputs can be
+ * used: firmware uses the vibration outputs only while out->valid (then each
+ * displacement error is within 5 of its sigmas), and reads out->integrity
+ * (VPMS_INV_*) for why not, out->ds_age_s and out->counters for the faults
+ * handled (resets, NS steps, clock steps). Coasting, recoveries and clock
+ * re-synchronisation happen inside; VPMS_E_NOT_POSDEF (a stopped filter)
+ * needs vpms_init again.
  */
 vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out);
 

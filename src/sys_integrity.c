@@ -1,0 +1,335 @@
+/*
+ * Fault handling and integrity (issue 10).
+ *
+ * Coasting. A tick without a valid IMU sample (missing, non-finite, stuck,
+ * mis-stamped) is mechanised with the running mean of that IMU's recent
+ * samples: on a vibrating wing the mean is what the vibration is zero-mean
+ * about, so the coasted error is the integral of the vibration about its mean
+ * (bounded by the vibration's own amplitude), where holding the last sample
+ * integrates one phase of it for the whole gap (0.29 rad after 0.5 s). What
+ * the mean can be wrong by is the running variance of the samples about it;
+ * the coasted error of tick c of a coast is taken as coherent (sigma * c T,
+ * the worst case of a rate that keeps its sign), so each coasted tick adds
+ * var * T^2 (2c - 1) to the attitude (gyro) or velocity (accelerometer)
+ * variance, booked into the white-noise Q1 of the next time update (the
+ * filter's Phi carries it into position).
+ *
+ * Lock-out. A filter whose position aiding is gated epoch after epoch has
+ * lost its measurements: if both filters' innovations agree (the NS moved),
+ * both mechanisations follow the NS (one reset, the relative outputs keep
+ * their value); otherwise, after recovery_gate_s, the filter is reset from
+ * NS + DS (PX4 EKF2's position reset after a fusion timeout): position to the
+ * measurement, velocity to the base's, IMU1's attitude to the NS's, and its
+ * navigation covariance block to the initial one.
+ *
+ * Integrity. Each tick's outputs carry VPMS_INV_* flags; valid only without
+ * any, and only settle_s after the last one ended.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "sys.h"
+
+/* samples before the running mean stands in for a missing one */
+#define COAST_MIN_N 10u
+/* gated position updates in a row before VPMS_INV_GATED and a recovery */
+#define GATED_RUN_FLAG 10u
+
+void sys_coast_observe(struct vpms_sys *s, int which, const double w[3], const double f[3])
+{
+    imu_guard_t *g = &s->ig[which];
+    g->coast_ticks = 0;
+    if (g->n < UINT32_MAX) {
+        g->n++;
+    }
+    /* exponential window of coast_mean_tau_s; a plain mean until it is full */
+    const double a_min = 1.0 / (s->cfg.integrity.coast_mean_tau_s * (double)s->cfg.imu_rate_hz);
+    double a = 1.0 / (double)g->n;
+    a = (a < a_min) ? a_min : a;
+    for (int k = 0; k < 6; ++k) {
+        const double x = (k < 3) ? w[k] : f[k - 3];
+        const double d = x - g->mean[k];
+        g->mean[k] += a * d;
+        g->var[k] = (1.0 - a) * (g->var[k] + a * d * d);
+    }
+}
+
+void sys_coast_sample(struct vpms_sys *s, int which, double w[3], double f[3])
+{
+    imu_guard_t *g = &s->ig[which];
+    if (g->coast_ticks < UINT32_MAX) {
+        g->coast_ticks++;
+    }
+    s->icnt.coasted_ticks[which]++;
+    if (g->n >= COAST_MIN_N) {
+        vpms_v3_copy(g->mean, w);
+        vpms_v3_copy(&g->mean[3], f);
+    } else {
+        vpms_v3_copy(s->held[which].w_body_rad_s, w);
+        vpms_v3_copy(s->held[which].f_body_mps2, f);
+    }
+    const double t = 1.0 / (double)s->cfg.imu_rate_hz;
+    const double c = (double)g->coast_ticks;
+    for (int k = 0; k < 6; ++k) {
+        g->q_add[k] += g->var[k] * t * t * (2.0 * c - 1.0);
+    }
+}
+
+void sys_coast_inflate(struct vpms_sys *s, int which, const vpms_em_disc_t *d, vpms_ud_model_t *um,
+                       double q1[VPMS_EM_QW])
+{
+    imu_guard_t *g = &s->ig[which];
+    int any = 0;
+    for (int k = 0; k < 6; ++k) {
+        any |= (g->q_add[k] > 0.0);
+    }
+    if (!any) {
+        return;
+    }
+    memcpy(q1, d->q1, sizeof(double) * VPMS_EM_QW);
+    for (int j = 0; j < 6; ++j) {
+        /* the noise column's gain into its own block: gyro -> theta, accel -> dU
+         * (T A e_j: |.|^2 = T^2), so that block's variance grows by q_add */
+        const int c = (j < 3) ? VPMS_EM_W_GYRO + j : VPMS_EM_W_ACC + (j - 3);
+        const int r0 = (j < 3) ? VPMS_EM_THETA : VPMS_EM_DU;
+        double g2 = 0.0;
+        for (int r = r0; r < r0 + 3; ++r) {
+            g2 += d->gamma_a[r][c] * d->gamma_a[r][c];
+        }
+        if (g2 > 0.0) {
+            q1[c] += g->q_add[j] / g2;
+        }
+        g->q_add[j] = 0.0;
+    }
+    um->q1 = q1;
+}
+
+void sys_guard_note(struct vpms_sys *s, int which, int gated, const double z_raw[3])
+{
+    aid_guard_t *a = &s->ag[which];
+    const int64_t t = sys_tick_time_us(s, s->tick);
+    if (gated) {
+        if (a->gated_run == 0u) {
+            a->gated_since_us = t;
+        }
+        a->gated_run += (a->gated_run < UINT32_MAX) ? 1u : 0u;
+        a->gated_now = 1;
+        vpms_v3_copy(z_raw, a->z_ecef);
+    } else {
+        a->gated_run = 0;
+        a->last_ok_us = t;
+        if (which == VPMS_IMU2) {
+            s->last_ds_ok_us = t;
+        }
+    }
+}
+
+/* Navigation block (theta, dU, dR: the first 9 internal states) of the U-D
+ * factors set to diag(var), uncorrelated with the rest, which keeps its
+ * covariance: zero U's first 9 rows right of the diagonal, set their D. */
+static void ud_reset_nav(vpms_ud_t *u, const double var[VPMS_EM_NA])
+{
+    for (size_t k = 0; k < u->n; ++k) {
+        for (size_t i = 0; i < (size_t)VPMS_EM_NA && i < k; ++i) {
+            u->ud[VPMS_UD_IDX(i, k)] = 0.0;
+        }
+        if (k < (size_t)VPMS_EM_NA) {
+            u->ud[VPMS_UD_IDX(k, k)] = var[k];
+        }
+    }
+}
+
+static void note_event(struct vpms_sys *s, int64_t t_us)
+{
+    s->last_event_us = t_us;
+    s->have_event = 1;
+    s->last_event_clock = 0;
+}
+
+/* Both filters gated with innovations equal within 5 sigma + 0.1 m. */
+static int innovations_agree(const struct vpms_sys *s)
+{
+    for (int k = 0; k < 3; ++k) {
+        const double s1 = s->report[VPMS_IMU1].pos_sigma_m[k], s2 = s->report[VPMS_IMU2].pos_sigma_m[k];
+        if (!(fabs(s->ag[VPMS_IMU1].z_ecef[k] - s->ag[VPMS_IMU2].z_ecef[k]) <=
+              5.0 * sqrt(s1 * s1 + s2 * s2) + 0.1)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Open loop: the estimate's navigation part restarts from zero. */
+static void zero_nav_estimate(struct vpms_sys *s, int which)
+{
+    filt_t *f = &s->filt[which];
+    memset(f->dx, 0, sizeof(double) * VPMS_EM_NA);
+    memset(f->nav_dx, 0, sizeof f->nav_dx);
+}
+
+static void ns_step(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
+{
+    double dr[3], zero[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < 3; ++k) {
+        dr[k] = 0.5 * (s->ag[VPMS_IMU1].z_ecef[k] + s->ag[VPMS_IMU2].z_ecef[k]);
+    }
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        vpms_status_t st = vpms_mech_correct(&s->mech[i], zero, zero, dr);
+        if (st != VPMS_OK) {
+            *worst = st;
+        }
+        s->ag[i].gated_run = 0;
+    }
+    s->icnt.ns_steps++;
+    note_event(s, t_us);
+}
+
+static void recover(struct vpms_sys *s, int which, int64_t t_us, vpms_status_t *worst)
+{
+    filt_t *f = &s->filt[which];
+    vpms_mech_t *m = &s->mech[which];
+    double th[3] = {0.0, 0.0, 0.0}, du[3];
+    const double *u_ref = s->ns.u_ecef_mps;
+    if (which == VPMS_IMU2 && s->cfg.use_imu1) {
+        u_ref = s->mech[VPMS_IMU1].u_ecef;
+    }
+    vpms_v3_sub(m->u_ecef, u_ref, du);
+    if (which == VPMS_IMU1 && s->cfg.ns.attitude_sigma_rad > 0.0 && sys_ns_usable(s, t_us)) {
+        /* IMU1's axes are nominally the NS's: exp(K_theta) = A_NS A_M1^T */
+        double r_n[3], a_ns[3][3], d[3][3];
+        sys_ns_at(s, t_us, r_n, a_ns);
+        vpms_m3_mult(CM3(a_ns), CM3(m->a_body_to_ecef), d);
+        vpms_m3_log(CM3(d), th);
+    }
+    vpms_status_t st = vpms_mech_correct(m, th, du, s->ag[which].z_ecef);
+    if (st != VPMS_OK) {
+        *worst = st;
+        return;
+    }
+    if (which == VPMS_IMU1) {
+        double rot[3][3], a[3][3];
+        vpms_m3_exp(th, rot);
+        vpms_m3_mul(CM3(rot), CM3(s->a_m1_at_ns), a);
+        vpms_m3_copy(CM3(a), s->a_m1_at_ns);
+    }
+    const vpms_init_sigma_t *in = &s->cfg.init[which];
+    double var[VPMS_EM_NA];
+    for (int k = 0; k < 3; ++k) {
+        var[VPMS_EM_THETA + k] = in->theta_sigma_rad * in->theta_sigma_rad;
+        var[VPMS_EM_DU + k] = in->du_sigma_mps * in->du_sigma_mps;
+        var[VPMS_EM_DR + k] = in->dr_sigma_m * in->dr_sigma_m;
+    }
+    ud_reset_nav(&f->ud, var);
+    if (s->cfg.correction == VPMS_OPEN_LOOP) {
+        zero_nav_estimate(s, which);
+    }
+    s->ag[which].gated_run = 0;
+    s->icnt.resets[which]++;
+    note_event(s, t_us);
+}
+
+void sys_integrity_epoch(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
+{
+    const vpms_integrity_config_t *ic = &s->cfg.integrity;
+    const int both = s->cfg.use_imu1 && !s->filt[VPMS_IMU1].bad && !s->filt[VPMS_IMU2].bad &&
+                     s->ag[VPMS_IMU1].gated_now && s->ag[VPMS_IMU2].gated_now;
+    if (both && innovations_agree(s)) {
+        if (s->ns_step_run == 0u) {
+            s->ns_step_since_us = t_us;
+        }
+        s->ns_step_run++;
+        if ((double)(t_us - s->ns_step_since_us) * 1e-6 >= ic->ns_step_confirm_s) {
+            ns_step(s, t_us, worst);
+            s->ns_step_run = 0;
+        }
+    } else {
+        s->ns_step_run = 0;
+    }
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        aid_guard_t *a = &s->ag[i];
+        if (sys_has_imu(s, i) && !s->filt[i].bad && a->gated_run >= GATED_RUN_FLAG &&
+            (double)(t_us - a->gated_since_us) * 1e-6 >= ic->recovery_gate_s) {
+            recover(s, i, t_us, worst);
+        }
+        a->gated_now = 0;
+    }
+}
+
+void sys_clock_resync(struct vpms_sys *s, int64_t shift_us)
+{
+    s->cfg.t0_us += shift_us;
+    for (int id = 0; id < VPMS_N_SENSORS; ++id) {
+        const ring_t *r = &s->ring[id];
+        for (uint32_t i = 0; i < r->count; ++i) {
+            const uint32_t slot = (r->head + i) % VPMS_QUEUE_LEN;
+            switch (id) {
+            case VPMS_SENSOR_IMU1: s->imu_q[VPMS_IMU1][slot].t_us += shift_us; break;
+            case VPMS_SENSOR_IMU2: s->imu_q[VPMS_IMU2][slot].t_us += shift_us; break;
+            case VPMS_SENSOR_DS: s->ds_q[slot].t_us += shift_us; break;
+            default: s->ns_q[slot].t_us += shift_us; break;
+            }
+        }
+        if (s->pushed_any[id]) {
+            s->last_push_us[id] += shift_us;
+        }
+        s->t_streak[id] = 0;
+    }
+    s->ns.t_us += shift_us;
+    s->ds.t_us += shift_us;
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        s->ag[i].last_ok_us += shift_us;
+        s->ag[i].gated_since_us += shift_us;
+    }
+    s->last_ds_ok_us += shift_us;
+    s->last_degraded_us += shift_us;
+    s->ns_step_since_us += shift_us;
+    s->icnt.clock_steps++;
+    note_event(s, sys_tick_time_us(s, s->tick));
+    s->last_event_clock = 1;
+}
+
+uint32_t sys_integrity_flags(struct vpms_sys *s, int64_t t_us, int have_base)
+{
+    const vpms_integrity_config_t *ic = &s->cfg.integrity;
+    uint32_t fl = 0;
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        if (!sys_has_imu(s, i)) {
+            continue;
+        }
+        const vpms_sensor_t id = (i == VPMS_IMU1) ? VPMS_SENSOR_IMU1 : VPMS_SENSOR_IMU2;
+        if (s->ig[i].coast_ticks > 0u || !s->have_held[i]) {
+            fl |= (i == VPMS_IMU1) ? VPMS_INV_COAST_IMU1 : VPMS_INV_COAST_IMU2;
+        }
+        if (ic->stuck_count > 0u && s->ig[i].repeats >= ic->stuck_count) {
+            fl |= VPMS_INV_STUCK;
+        }
+        if (s->filt[i].bad) {
+            fl |= VPMS_INV_STOPPED;
+        }
+        if (s->ag[i].gated_run >= GATED_RUN_FLAG) {
+            fl |= VPMS_INV_GATED;
+        }
+        if (s->t_streak[id]) {
+            fl |= VPMS_INV_CLOCK_STEP;
+        }
+    }
+    if (!have_base) {
+        fl |= VPMS_INV_NO_BASE;
+    }
+    if (!sys_ns_usable(s, t_us)) {
+        fl |= VPMS_INV_NS_STALE;
+    }
+    if ((double)(t_us - s->last_ds_ok_us) * 1e-6 > ic->ds_max_age_s) {
+        fl |= VPMS_INV_DS_STALE;
+    }
+    if (s->have_event && (double)(t_us - s->last_event_us) * 1e-6 < ic->settle_s) {
+        fl |= s->last_event_clock ? VPMS_INV_CLOCK_STEP : VPMS_INV_RESET;
+    }
+    if (fl != 0u) {
+        s->last_degraded_us = t_us;
+        s->have_degraded = 1;
+    } else if (s->have_degraded && (double)(t_us - s->last_degraded_us) * 1e-6 < ic->settle_s) {
+        fl |= VPMS_INV_SETTLING;
+    }
+    return fl;
+}
