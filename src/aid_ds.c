@@ -26,9 +26,9 @@ void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3]
         st = vpms_em_measurement(&f2->model, a_ns, r_k2c, h, l1);
     }
     double z_raw[3];
-    vpms_v3_copy(z, z_raw); /* sys_measure whitens z in place */
     if (st == VPMS_OK) {
         sys_dx_prior(s, f2, dx);
+        sys_prior_innovation(f2, z, CH3(h), dx, z_raw); /* before sys_measure whitens z */
         st = sys_measure(s, f2, z, h, l1, dx, &gated);
     }
     if (st == VPMS_OK) {

@@ -88,9 +88,9 @@ void sys_aid_ns_position(struct vpms_sys *s, const double r_n[3], const double a
         st = vpms_em_measurement(&f->model, a_ns, NULL, h, l1);
     }
     double z_raw[3];
-    vpms_v3_copy(z, z_raw); /* sys_measure whitens z in place */
     if (st == VPMS_OK) {
         sys_dx_prior(s, f, dx);
+        sys_prior_innovation(f, z, CH3(h), dx, z_raw); /* before sys_measure whitens z */
         st = sys_measure(s, f, z, h, l1, dx, &gated);
     }
     if (st == VPMS_OK) {

@@ -29,6 +29,7 @@
 #define SYS_MAGIC 0x56504d53u /* "VPMS" */
 /* C99 does not convert double (*)[3] to const double (*)[3] implicitly. */
 #define CM3(m) ((const double (*)[3])(m))
+#define CH3(m) ((const double (*)[N_MAX])(m))
 #define N_MAX VPMS_EM_N_MAX
 #define WORK_LEN (VPMS_UD_WORK_LEN(VPMS_EM_N_MAX, VPMS_EM_NA, VPMS_EM_QW) + 3u * VPMS_EM_N_MAX)
 
@@ -59,6 +60,8 @@ typedef struct {
 /* Fault handling of one IMU (sys_intake.c, sys_integrity.c). */
 typedef struct {
     double mean[6], var[6];    /* running mean / variance of (w, f) samples, body */
+    double dev[6], dev_var[6]; /* leaky integral of (sample - mean) and its running variance:
+                                  the vibration angle / velocity about the mean */
     uint32_t n;                /* samples in the statistics (saturates) */
     double last[6];            /* values of the last sample that passed the value checks */
     int have_last;
@@ -217,6 +220,10 @@ void sys_coast_sample(struct vpms_sys *s, int which, double w[3], double f[3]);
  * the model um (q1 is the caller's array that um->q1 then points to). */
 void sys_coast_inflate(struct vpms_sys *s, int which, const vpms_em_disc_t *d, vpms_ud_model_t *um,
                        double q1[VPMS_EM_QW]);
+/* The innovation z - H dx of a measurement (ECS, before whitening): what the
+ * corrected solution is off by (closed loop dx = 0: z). */
+void sys_prior_innovation(const filt_t *f, const double z[3], const double h[3][N_MAX],
+                          const double dx[N_MAX], double out[3]);
 /* A position update of filter `which` at this epoch: accepted, or gated with
  * raw innovation z_raw (ECS). */
 void sys_guard_note(struct vpms_sys *s, int which, int gated, const double z_raw[3]);

@@ -7,12 +7,18 @@
  * about, so the coasted error is the integral of the vibration about its mean
  * (bounded by the vibration's own amplitude), where holding the last sample
  * integrates one phase of it for the whole gap (0.29 rad after 0.5 s). What
- * the mean can be wrong by is the running variance of the samples about it;
- * the coasted error of tick c of a coast is taken as coherent (sigma * c T,
- * the worst case of a rate that keeps its sign), so each coasted tick adds
- * var * T^2 (2c - 1) to the attitude (gyro) or velocity (accelerometer)
- * variance, booked into the white-noise Q1 of the next time update (the
- * filter's Phi carries it into position).
+ * that can be wrong by, after a coast of t = c T (tick c):
+ *   V(t) = min(var t^2, 4 dev_var) + (var / N) t^2
+ * per axis: var is the running variance of the samples about the mean (the
+ * coherent worst case, a rate keeping its sign), capped by 4x the running
+ * variance of their leaky integral about it (the vibration's own angle or
+ * velocity: a sinusoid's amplitude is sqrt(2) sigma), plus the error of the
+ * mean itself (N samples in its window) integrated. Each coasted tick adds
+ * V(cT) - V((c-1)T) to the attitude (gyro) or velocity (accelerometer)
+ * variance through the white-noise Q1 of the next time update (the filter's
+ * Phi carries it into position). Measured on the paper preset (test_faults):
+ * the coherent term alone over a 5 s gap left the attitude so uncertain that
+ * the re-convergence shifted the along-wing output by 3-5 mm for 30 s.
  *
  * Lock-out. A filter whose position aiding is gated epoch after epoch has
  * lost its measurements: if both filters' innovations agree (the NS moved),
@@ -46,12 +52,25 @@ void sys_coast_observe(struct vpms_sys *s, int which, const double w[3], const d
     const double a_min = 1.0 / (s->cfg.integrity.coast_mean_tau_s * (double)s->cfg.imu_rate_hz);
     double a = 1.0 / (double)g->n;
     a = (a < a_min) ? a_min : a;
+    const double t = 1.0 / (double)s->cfg.imu_rate_hz;
     for (int k = 0; k < 6; ++k) {
         const double x = (k < 3) ? w[k] : f[k - 3];
         const double d = x - g->mean[k];
         g->mean[k] += a * d;
         g->var[k] = (1.0 - a) * (g->var[k] + a * d * d);
+        g->dev[k] = g->dev[k] * (1.0 - a_min) + (x - g->mean[k]) * t;
+        g->dev_var[k] = (1.0 - a) * g->dev_var[k] + a * g->dev[k] * g->dev[k];
     }
+}
+
+/* V(t) of the file comment, for axis k after a coast of c ticks. */
+static double coast_var(const struct vpms_sys *s, const imu_guard_t *g, int k, double c)
+{
+    const double t = c / (double)s->cfg.imu_rate_hz;
+    const double n_win = s->cfg.integrity.coast_mean_tau_s * (double)s->cfg.imu_rate_hz;
+    const double n = ((double)g->n < n_win) ? (double)g->n : n_win;
+    const double coherent = g->var[k] * t * t, bound = 4.0 * g->dev_var[k];
+    return ((coherent < bound) ? coherent : bound) + g->var[k] / n * t * t;
 }
 
 void sys_coast_sample(struct vpms_sys *s, int which, double w[3], double f[3])
@@ -68,10 +87,9 @@ void sys_coast_sample(struct vpms_sys *s, int which, double w[3], double f[3])
         vpms_v3_copy(s->held[which].w_body_rad_s, w);
         vpms_v3_copy(s->held[which].f_body_mps2, f);
     }
-    const double t = 1.0 / (double)s->cfg.imu_rate_hz;
     const double c = (double)g->coast_ticks;
     for (int k = 0; k < 6; ++k) {
-        g->q_add[k] += g->var[k] * t * t * (2.0 * c - 1.0);
+        g->q_add[k] += coast_var(s, g, k, c) - coast_var(s, g, k, c - 1.0);
     }
 }
 
@@ -102,6 +120,18 @@ void sys_coast_inflate(struct vpms_sys *s, int which, const vpms_em_disc_t *d, v
         g->q_add[j] = 0.0;
     }
     um->q1 = q1;
+}
+
+void sys_prior_innovation(const filt_t *f, const double z[3], const double h[3][N_MAX],
+                          const double dx[N_MAX], double out[3])
+{
+    for (int i = 0; i < 3; ++i) {
+        double sum = z[i];
+        for (size_t j = 0; j < f->n; ++j) {
+            sum -= h[i][j] * dx[j];
+        }
+        out[i] = sum;
+    }
 }
 
 void sys_guard_note(struct vpms_sys *s, int which, int gated, const double z_raw[3])
@@ -159,14 +189,6 @@ static int innovations_agree(const struct vpms_sys *s)
     return 1;
 }
 
-/* Open loop: the estimate's navigation part restarts from zero. */
-static void zero_nav_estimate(struct vpms_sys *s, int which)
-{
-    filt_t *f = &s->filt[which];
-    memset(f->dx, 0, sizeof(double) * VPMS_EM_NA);
-    memset(f->nav_dx, 0, sizeof f->nav_dx);
-}
-
 static void ns_step(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
 {
     double dr[3], zero[3] = {0.0, 0.0, 0.0};
@@ -186,19 +208,24 @@ static void ns_step(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
 
 static void recover(struct vpms_sys *s, int which, int64_t t_us, vpms_status_t *worst)
 {
+    /* corrections of the corrected solution (open loop: the uncorrected
+     * mechanisation moves by them, the estimate is kept) */
     filt_t *f = &s->filt[which];
     vpms_mech_t *m = &s->mech[which];
+    nav_t nv, base;
     double th[3] = {0.0, 0.0, 0.0}, du[3];
+    sys_nav_of(s, which, &nv);
     const double *u_ref = s->ns.u_ecef_mps;
     if (which == VPMS_IMU2 && s->cfg.use_imu1) {
-        u_ref = s->mech[VPMS_IMU1].u_ecef;
+        sys_nav_of(s, VPMS_IMU1, &base);
+        u_ref = base.u;
     }
-    vpms_v3_sub(m->u_ecef, u_ref, du);
+    vpms_v3_sub(nv.u, u_ref, du);
     if (which == VPMS_IMU1 && s->cfg.ns.attitude_sigma_rad > 0.0 && sys_ns_usable(s, t_us)) {
         /* IMU1's axes are nominally the NS's: exp(K_theta) = A_NS A_M1^T */
         double r_n[3], a_ns[3][3], d[3][3];
         sys_ns_at(s, t_us, r_n, a_ns);
-        vpms_m3_mult(CM3(a_ns), CM3(m->a_body_to_ecef), d);
+        vpms_m3_mult(CM3(a_ns), CM3(nv.a), d);
         vpms_m3_log(CM3(d), th);
     }
     vpms_status_t st = vpms_mech_correct(m, th, du, s->ag[which].z_ecef);
@@ -220,9 +247,6 @@ static void recover(struct vpms_sys *s, int which, int64_t t_us, vpms_status_t *
         var[VPMS_EM_DR + k] = in->dr_sigma_m * in->dr_sigma_m;
     }
     ud_reset_nav(&f->ud, var);
-    if (s->cfg.correction == VPMS_OPEN_LOOP) {
-        zero_nav_estimate(s, which);
-    }
     s->ag[which].gated_run = 0;
     s->icnt.resets[which]++;
     note_event(s, t_us);

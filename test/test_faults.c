@@ -216,6 +216,7 @@ typedef struct {
     double sig_max;          /* largest disp sigma seen from t0 on */
 } res_t;
 
+static int g_trace; /* VPMS_FAULT_TRACE: print the run's error history */
 static vpms_t g_sys;
 static sim_scenario_t g_sc;
 static sim_port_t g_port;
@@ -281,6 +282,13 @@ static vpms_status_t run_case(const sim_preset_t *p, uint64_t seed, const fault_
         }
         if (out.valid && over5 && t > 5.0) {
             r->n_viol++;
+        }
+        if (g_trace && f->kind != F_NONE && t >= f->t0_s - 1.0 && t <= anchor + 35.0 &&
+            (k % (int64_t)(p->imu_rate_hz / 2u) == 0 || (t < anchor + 3.0 && k % (int64_t)(p->imu_rate_hz / 20u) == 0))) {
+            printf("%7.2f e %8.4f %8.4f %8.4f  sig %8.4f %8.4f %8.4f  flags 0x%03x  dsb %8.4f %8.4f %8.4f\n", t,
+                   e[0], e[1], e[2], out.disp_sigma_m[0], out.disp_sigma_m[1], out.disp_sigma_m[2],
+                   out.integrity, out.filter[1].extra_sys_m[0], out.filter[1].extra_sys_m[1],
+                   out.filter[1].extra_sys_m[2]);
         }
         if (f->kind == F_NONE || t < f->t0_s) {
             if (f->kind != F_NONE || t < anchor + 25.0) {
@@ -532,6 +540,10 @@ static int campaign(int nseeds)
     for (int pi = 0; pi < 2; ++pi) {
         for (size_t c = 0; c < sizeof cases / sizeof cases[0]; ++c) {
             const fault_t *f = &cases[c];
+            const char *only = getenv("VPMS_FAULT_CASE"); /* index into cases[] */
+            if (only != NULL && atoi(only) != (int)c) {
+                continue;
+            }
             double mx[3] = {0}, ra[3] = {0}, rr[3] = {0}, rec = 0.0;
             long viol = 0;
             int ok = 1, valid = 1, fin = 1, vis = 1;
@@ -545,6 +557,11 @@ static int campaign(int nseeds)
                     run_case(presets[pi], (uint64_t)sd, f, 200.0, &r) != VPMS_OK) {
                     printf("run failed\n");
                     return 1;
+                }
+                if (getenv("VPMS_FAULT_SEEDS") != NULL) {
+                    printf("  seed %d: after %.4f %.4f %.4f ref %.4f %.4f %.4f rec %.2f viol %ld\n", sd,
+                           r.rms_after[0], r.rms_after[1], r.rms_after[2], ref.rms_after[0], ref.rms_after[1],
+                           ref.rms_after[2], r.rec_s, r.n_viol);
                 }
                 for (int i = 0; i < 3; ++i) {
                     mx[i] = fmax(mx[i], r.max_err[i]);
@@ -581,6 +598,19 @@ static int campaign(int nseeds)
 
 int main(void)
 {
+    const char *tr = getenv("VPMS_FAULT_TRACE"); /* KIND_INDEX,DUR,ARG,SEED,PRESET(0|1) */
+    if (tr != NULL) {
+        int kind = 0, seed = 1, preset = 0;
+        double dur = 0.0, arg = 0.0;
+        if (sscanf(tr, "%d,%lf,%lf,%d,%d", &kind, &dur, &arg, &seed, &preset) != 5) {
+            return 2;
+        }
+        const fault_t f = {(fkind_t)kind, 150.0, dur, arg};
+        res_t r;
+        g_trace = 1;
+        return run_case(preset ? &sim_preset_tactical : &sim_preset_paper, (uint64_t)seed, &f, 200.0, &r) !=
+               VPMS_OK;
+    }
     const char *env = getenv("VPMS_FAULT_CAMPAIGN");
     if (env != NULL && atoi(env) > 0) {
         return campaign(atoi(env));

@@ -309,11 +309,11 @@ typedef struct {
 /* ---- the system ----------------------------------------------------------- */
 
 /** Bytes vpms_t reserves for the private system state: the filters, the
- *  mechanisations, scratch and the fault-handling state (~51 KB) plus the
+ *  mechanisations, scratch and the fault-handling state (~52 KB) plus the
  *  sample queues (272 B per slot).
  *  src/sys_init.c checks at compile time that the private state fits and that the
  *  reserve is not more than 4 KiB too large. */
-#define VPMS_SYSTEM_BYTES (52224u + 272u * (unsigned)VPMS_QUEUE_LEN)
+#define VPMS_SYSTEM_BYTES (52736u + 272u * (unsigned)VPMS_QUEUE_LEN)
 
 /** Opaque, caller-allocated system state (FreeRTOS StaticTask_t style). */
 typedef struct {
