@@ -10,7 +10,7 @@
  * (stuck count, a single future stamp, configuration).
  *
  * With VPMS_FAULT_CAMPAIGN=N in the environment it instead runs the whole
- * matrix (paper and tactical, seeds 1..N, fault at 150 s of 200 s) and prints
+ * matrix (paper and tactical, seeds 1..N, fault at 60 s of 100 s) and prints
  * the table (a measurement, not part of make check).
  */
 #include <setjmp.h>
@@ -217,6 +217,11 @@ typedef struct {
 } res_t;
 
 static int g_trace; /* VPMS_FAULT_TRACE: print the run's error history */
+/* the fault-free run's displacement errors per epoch (campaign reference) */
+#define REF_MAX_EPOCHS 20001
+static double g_ref_err[REF_MAX_EPOCHS][3];
+static long g_ref_n;
+static int g_store_ref;
 static vpms_t g_sys;
 static sim_scenario_t g_sc;
 static sim_port_t g_port;
@@ -273,8 +278,13 @@ static vpms_status_t run_case(const sim_preset_t *p, uint64_t seed, const fault_
         const double t = (double)t_us * 1e-6;
         double e[3];
         int over5 = 0;
+        const long ep = (long)(k / (int64_t)p->filter_divisor);
         for (int i = 0; i < 3; ++i) {
             e[i] = out.disp_body1_m[i] - tr.disp_body1_m[i];
+            if (g_store_ref && ep < REF_MAX_EPOCHS) {
+                g_ref_err[ep][i] = e[i];
+                g_ref_n = ep + 1;
+            }
             if (!isfinite(e[i]) || !isfinite(out.disp_sigma_m[i]) || !isfinite(out.vel_body1_mps[i])) {
                 r->finite = 0;
             }
@@ -523,74 +533,121 @@ static void test_config_fields(void **state)
 
 /* ---- the campaign (VPMS_FAULT_CAMPAIGN=N) ---------------------------------- */
 
+/* RMS of the stored reference errors over [t0, t1] s (epochs of period dt). */
+static void ref_rms(double t0, double t1, double dt, double rms[3])
+{
+    double ss[3] = {0.0, 0.0, 0.0};
+    long n = 0;
+    for (long ep = (long)ceil(t0 / dt - 1e-6); ep <= (long)floor(t1 / dt + 1e-6) && ep < g_ref_n; ++ep) {
+        for (int i = 0; i < 3; ++i) {
+            ss[i] += g_ref_err[ep][i] * g_ref_err[ep][i];
+        }
+        ++n;
+    }
+    for (int i = 0; i < 3; ++i) {
+        rms[i] = sqrt(ss[i] / (double)(n > 0 ? n : 1));
+    }
+}
+
+#define C_T0 60.0
+#define C_RUN 100.0
+static const fault_t g_cases[] = {
+    {F_IMU2_GAP, C_T0, 0.01, 0.0}, {F_IMU2_GAP, C_T0, 0.5, 0.0},   {F_IMU2_NAN, C_T0, 0.5, 0.0},
+    {F_IMU2_GAP, C_T0, 5.0, 0.0},  {F_IMU1_GAP, C_T0, 0.5, 0.0},   {F_IMU2_STUCK, C_T0, 2.0, 0.0},
+    {F_IMU1_STUCK, C_T0, 2.0, 0.0}, {F_NS_STEP, C_T0, 0.0, 100.0}, {F_CLOCK_STEP, C_T0, 0.0, 1.0},
+    {F_CLOCK_STEP, C_T0, 0.0, -0.01}, {F_FUTURE, C_T0, 0.0, 1.0},  {F_ALL_NAN, C_T0, 0.2, 0.0},
+    {F_DS_OUTLIER, C_T0, 10.0, 0.0}, {F_DS_DROPOUT, C_T0, 10.0, 0.0}, {F_NS_SPIKE, C_T0, 0.0, 100.0},
+    {F_NS_DROPOUT, C_T0, 2.0, 0.0}};
+#define N_CASES (sizeof g_cases / sizeof g_cases[0])
+
+typedef struct {
+    double mx[3], ratio[3], ref[3], rec;
+    long viol;
+    int valid, fin, vis, ok;
+    uint32_t flags;
+    unsigned resets[VPMS_N_IMU], ns_steps, clock_steps;
+} agg_t;
+
 static int campaign(int nseeds)
 {
-    static const fault_t cases[] = {
-        {F_IMU2_GAP, 150.0, 0.01, 0.0}, {F_IMU2_GAP, 150.0, 0.5, 0.0}, {F_IMU2_NAN, 150.0, 0.5, 0.0},
-        {F_IMU2_GAP, 150.0, 5.0, 0.0},  {F_IMU1_GAP, 150.0, 0.5, 0.0}, {F_IMU2_STUCK, 150.0, 2.0, 0.0},
-        {F_IMU1_STUCK, 150.0, 2.0, 0.0}, {F_NS_STEP, 150.0, 0.0, 100.0}, {F_CLOCK_STEP, 150.0, 0.0, 1.0},
-        {F_CLOCK_STEP, 150.0, 0.0, -0.01}, {F_FUTURE, 150.0, 0.0, 1.0}, {F_ALL_NAN, 150.0, 0.2, 0.0},
-        {F_DS_OUTLIER, 150.0, 10.0, 0.0}, {F_DS_DROPOUT, 150.0, 10.0, 0.0}, {F_NS_SPIKE, 150.0, 0.0, 100.0},
-        {F_NS_DROPOUT, 150.0, 2.0, 0.0}};
     const sim_preset_t *presets[2] = {&sim_preset_paper, &sim_preset_tactical};
+    const char *only = getenv("VPMS_FAULT_CASE"); /* index into g_cases[] */
     int fails = 0;
+    printf("fault at %.0f s of %.0f s, seeds 1..%d; max over seeds (ratio: RMS 25-35 s after / (2 x fault-free RMS "
+           "same window), PASS needs < 1)\n", C_T0, C_RUN, nseeds);
     printf("%-9s %-13s %6s %6s | %-23s | %-23s | %-23s | %6s | %5s | %4s | %s\n", "preset", "fault", "dur",
-           "arg", "max err during (m)", "RMS err 25-35 s after", "fault-free RMS same", "rec s", "valid",
-           "viol", "flags / counters (worst seed)");
+           "arg", "max err during (m)", "ratio x y z", "fault-free RMS (m)", "rec s", "valid",
+           "viol", "flags / counters (sum over seeds)");
     for (int pi = 0; pi < 2; ++pi) {
-        for (size_t c = 0; c < sizeof cases / sizeof cases[0]; ++c) {
-            const fault_t *f = &cases[c];
-            const char *only = getenv("VPMS_FAULT_CASE"); /* index into cases[] */
-            if (only != NULL && atoi(only) != (int)c) {
-                continue;
+        static agg_t agg[N_CASES];
+        memset(agg, 0, sizeof agg);
+        for (size_t c = 0; c < N_CASES; ++c) {
+            agg[c].valid = agg[c].fin = agg[c].vis = agg[c].ok = 1;
+        }
+        const double dt = (double)presets[pi]->filter_divisor / (double)presets[pi]->imu_rate_hz;
+        for (int sd = 1; sd <= nseeds; ++sd) {
+            res_t ref;
+            const fault_t none = {F_NONE, C_T0, 0.0, 0.0};
+            g_store_ref = 1;
+            g_ref_n = 0;
+            if (run_case(presets[pi], (uint64_t)sd, &none, C_RUN, &ref) != VPMS_OK) {
+                printf("run failed\n");
+                return 1;
             }
-            double mx[3] = {0}, ra[3] = {0}, rr[3] = {0}, rec = 0.0;
-            long viol = 0;
-            int ok = 1, valid = 1, fin = 1, vis = 1;
-            uint32_t flags = 0;
-            vpms_integrity_counters_t cnt;
-            memset(&cnt, 0, sizeof cnt);
-            for (int sd = 1; sd <= nseeds; ++sd) {
-                res_t r, ref;
-                const fault_t none = {F_NONE, anchor_s(f), 0.0, 0.0};
-                if (run_case(presets[pi], (uint64_t)sd, &none, 200.0, &ref) != VPMS_OK ||
-                    run_case(presets[pi], (uint64_t)sd, f, 200.0, &r) != VPMS_OK) {
+            g_store_ref = 0;
+            for (size_t c = 0; c < N_CASES; ++c) {
+                if (only != NULL && atoi(only) != (int)c) {
+                    continue;
+                }
+                const fault_t *f = &g_cases[c];
+                agg_t *a = &agg[c];
+                res_t r;
+                double rr[3];
+                if (run_case(presets[pi], (uint64_t)sd, f, C_RUN, &r) != VPMS_OK) {
                     printf("run failed\n");
                     return 1;
                 }
+                ref_rms(anchor_s(f) + 25.0, anchor_s(f) + 35.0, dt, rr);
                 if (getenv("VPMS_FAULT_SEEDS") != NULL) {
-                    printf("  seed %d: after %.4f %.4f %.4f ref %.4f %.4f %.4f rec %.2f viol %ld\n", sd,
-                           r.rms_after[0], r.rms_after[1], r.rms_after[2], ref.rms_after[0], ref.rms_after[1],
-                           ref.rms_after[2], r.rec_s, r.n_viol);
+                    printf("  %s seed %d: after %.4f %.4f %.4f ref %.4f %.4f %.4f rec %.2f viol %ld\n",
+                           kind_name[f->kind], sd, r.rms_after[0], r.rms_after[1], r.rms_after[2], rr[0], rr[1],
+                           rr[2], r.rec_s, r.n_viol);
                 }
                 for (int i = 0; i < 3; ++i) {
-                    mx[i] = fmax(mx[i], r.max_err[i]);
-                    ra[i] = fmax(ra[i], r.rms_after[i] / (2.0 * ref.rms_after[i]));
-                    rr[i] += ref.rms_after[i] / nseeds;
-                    ok &= r.rms_after[i] <= 2.0 * ref.rms_after[i];
+                    a->mx[i] = fmax(a->mx[i], r.max_err[i]);
+                    a->ratio[i] = fmax(a->ratio[i], r.rms_after[i] / (2.0 * rr[i]));
+                    a->ref[i] += rr[i] / nseeds;
+                    a->ok &= r.rms_after[i] <= 2.0 * rr[i];
                 }
-                rec = fmax(rec, r.rec_s);
-                viol += r.n_viol;
-                valid &= r.valid_after;
-                fin &= r.finite;
-                vis &= fault_visible(f, &r);
-                flags |= r.flags_seen;
+                a->rec = fmax(a->rec, r.rec_s);
+                a->viol += r.n_viol;
+                a->valid &= r.valid_after;
+                a->fin &= r.finite;
+                a->vis &= fault_visible(f, &r);
+                a->flags |= r.flags_seen;
                 for (int i = 0; i < VPMS_N_IMU; ++i) {
-                    cnt.resets[i] += r.last.counters.resets[i];
+                    a->resets[i] += r.last.counters.resets[i];
                 }
-                cnt.ns_steps += r.last.counters.ns_steps;
-                cnt.clock_steps += r.last.counters.clock_steps;
+                a->ns_steps += r.last.counters.ns_steps;
+                a->clock_steps += r.last.counters.clock_steps;
             }
-            const int pass = ok && valid && fin && vis && viol == 0;
-            fails += !pass;
-            printf("%-9s %-13s %6.3g %6.3g | %7.4f %7.4f %7.4f | ratio %5.2f %5.2f %5.2f | %7.4f %7.4f %7.4f | "
-                   "%6.2f | %5s | %4ld | 0x%03x resets %u/%u ns %u clk %u %s%s\n",
-                   presets[pi]->name, kind_name[f->kind], f->dur_s, f->arg, mx[0], mx[1], mx[2], ra[0], ra[1],
-                   ra[2], rr[0], rr[1], rr[2], rec, valid ? "yes" : "NO", viol, flags, cnt.resets[0],
-                   cnt.resets[1], cnt.ns_steps, cnt.clock_steps, vis ? "" : "NOT VISIBLE ",
-                   pass ? "PASS" : "FAIL");
-            fflush(stdout);
         }
+        for (size_t c = 0; c < N_CASES; ++c) {
+            if (only != NULL && atoi(only) != (int)c) {
+                continue;
+            }
+            const fault_t *f = &g_cases[c];
+            const agg_t *a = &agg[c];
+            const int pass = a->ok && a->valid && a->fin && a->vis && a->viol == 0;
+            fails += !pass;
+            printf("%-9s %-13s %6.3g %6.3g | %7.4f %7.4f %7.4f | %7.2f %7.2f %7.2f | %7.4f %7.4f %7.4f | "
+                   "%6.2f | %5s | %4ld | 0x%03x resets %u/%u ns %u clk %u %s%s%s\n",
+                   presets[pi]->name, kind_name[f->kind], f->dur_s, f->arg, a->mx[0], a->mx[1], a->mx[2],
+                   a->ratio[0], a->ratio[1], a->ratio[2], a->ref[0], a->ref[1], a->ref[2], a->rec,
+                   a->valid ? "yes" : "NO", a->viol, a->flags, a->resets[0], a->resets[1], a->ns_steps,
+                   a->clock_steps, a->vis ? "" : "NOT-VISIBLE ", a->fin ? "" : "NON-FINITE ", pass ? "PASS" : "FAIL");
+        }
+        fflush(stdout);
     }
     printf("campaign: %d case(s) failed\n", fails);
     return fails != 0;
@@ -605,10 +662,10 @@ int main(void)
         if (sscanf(tr, "%d,%lf,%lf,%d,%d", &kind, &dur, &arg, &seed, &preset) != 5) {
             return 2;
         }
-        const fault_t f = {(fkind_t)kind, 150.0, dur, arg};
+        const fault_t f = {(fkind_t)kind, C_T0, dur, arg};
         res_t r;
         g_trace = 1;
-        return run_case(preset ? &sim_preset_tactical : &sim_preset_paper, (uint64_t)seed, &f, 200.0, &r) !=
+        return run_case(preset ? &sim_preset_tactical : &sim_preset_paper, (uint64_t)seed, &f, C_RUN, &r) !=
                VPMS_OK;
     }
     const char *env = getenv("VPMS_FAULT_CAMPAIGN");

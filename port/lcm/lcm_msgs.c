@@ -97,6 +97,9 @@ void vlcm_output_to_msg(const vpms_output_t *o, int64_t seq, vpms_output_msg_t *
     CP(m->vel_sigma_mps, o->vel_sigma_mps);
     CP(m->acc_sigma_mps2, o->acc_sigma_mps2);
     CP(m->dispvel_cov, o->dispvel_cov);
+    m->integrity = (int32_t)o->integrity;
+    m->valid = (int8_t)(o->valid != 0);
+    m->ds_age_s = o->ds_age_s;
 }
 
 void vlcm_output_from_msg(const vpms_output_msg_t *m, vpms_output_t *o)
@@ -112,6 +115,9 @@ void vlcm_output_from_msg(const vpms_output_msg_t *m, vpms_output_t *o)
     CP(o->vel_sigma_mps, m->vel_sigma_mps);
     CP(o->acc_sigma_mps2, m->acc_sigma_mps2);
     CP(o->dispvel_cov, m->dispvel_cov);
+    o->integrity = (uint32_t)m->integrity;
+    o->valid = m->valid != 0;
+    o->ds_age_s = m->ds_age_s;
 }
 
 static void filter_to_msg(const vpms_filter_report_t *f, vpms_filter_health_msg_t *m)
@@ -174,6 +180,7 @@ void vlcm_health_to_msg(const vpms_output_t *o, const vlcm_counters_t *pc, int32
         s->rejected_gate = h->rejected_gate;
         s->rejected_full = h->rejected_full;
         s->missing = h->missing;
+        s->rejected_stuck = h->rejected_stuck;
         if (pc != NULL) {
             s->port_received = (int64_t)pc[k].received;
             s->port_decode_errors = (int64_t)pc[k].decode_errors;
@@ -207,6 +214,7 @@ void vlcm_health_into_output(const vpms_health_msg_t *m, vpms_output_t *o)
         h->rejected_gate = (uint32_t)s->rejected_gate;
         h->rejected_full = (uint32_t)s->rejected_full;
         h->missing = (uint32_t)s->missing;
+        h->rejected_stuck = (uint32_t)s->rejected_stuck;
     }
 }
 
@@ -230,6 +238,9 @@ const char *vlcm_output_diff(const vpms_output_t *a, const vpms_output_t *b)
     DIFF(vel_sigma_mps);
     DIFF(acc_sigma_mps2);
     DIFF(dispvel_cov);
+    DIFF(integrity);
+    DIFF(valid);
+    DIFF(ds_age_s);
     for (int i = 0; i < VPMS_N_IMU; ++i) {
         DIFF(filter[i].gyro_sys_rad_s);
         DIFF(filter[i].gyro_sys_sigma);

@@ -212,10 +212,13 @@ static void test_conversions_lossless(void **state)
     }
     for (int k = 0; k < VPMS_N_SENSORS; ++k) {
         uint32_t *c = &o.health[k].accepted;
-        for (int j = 0; j < 8; ++j) {
+        for (int j = 0; j < 9; ++j) { /* accepted .. rejected_stuck */
             c[j] = (uint32_t)(rng_u64(&r) >> 33);
         }
     }
+    o.integrity = VPMS_INV_COAST_IMU2 | VPMS_INV_SETTLING;
+    o.valid = 0;
+    o.ds_age_s = rnd_double(&r);
     vpms_output_msg_t om, om2;
     static vpms_health_msg_t hm, hm2;
     vlcm_output_to_msg(&o, 9, &om);
