@@ -83,6 +83,7 @@ void vpms_config_default(vpms_config_t *cfg)
     cfg->integrity.coast_mean_tau_s = 1.0;
     cfg->integrity.ds_max_age_s = 0.5;
     cfg->integrity.settle_s = 2.0;
+    cfg->integrity.suspect_nis = 9.0;
 }
 
 /* Finite and within [lo, hi]. */
@@ -200,5 +201,6 @@ vpms_status_t vpms_config_validate(const vpms_config_t *cfg, const char **bad_fi
     CHECK(in_range(ig->coast_mean_tau_s, 0.01, 100.0), "integrity.coast_mean_tau_s");
     CHECK(in_range(ig->ds_max_age_s, 0.01, 60.0), "integrity.ds_max_age_s");
     CHECK(in_range(ig->settle_s, 0.0, 60.0), "integrity.settle_s");
+    CHECK(in_range(ig->suspect_nis, 1.0, cfg->gate_nis), "integrity.suspect_nis");
     return VPMS_OK;
 }

@@ -76,6 +76,7 @@ typedef struct {
     uint32_t gated_run;        /* epochs in a row with the position update gated */
     int64_t gated_since_us;
     int gated_now;             /* gated at this epoch */
+    int suspect;               /* the last update gated or a scalar NIS > suspect_nis */
     double z_ecef[3];          /* raw innovation of that gated update, ECS */
 } aid_guard_t;
 

@@ -29,7 +29,10 @@
  * navigation covariance block to the initial one.
  *
  * Integrity. Each tick's outputs carry VPMS_INV_* flags; valid only without
- * any, and only settle_s after the last one ended.
+ * any, and only settle_s after the last one ended. An error nothing announces
+ * (a wrong but plausible IMU sample) shows first in the innovations: an epoch
+ * whose position update has a scalar NIS above suspect_nis (3 sigma) is
+ * flagged SUSPECT (a 5-sigma output error makes the innovation NIS ~13).
  */
 #include <math.h>
 #include <string.h>
@@ -144,8 +147,12 @@ void sys_guard_note(struct vpms_sys *s, int which, int gated, const double z_raw
         }
         a->gated_run += (a->gated_run < UINT32_MAX) ? 1u : 0u;
         a->gated_now = 1;
+        a->suspect = 1;
         vpms_v3_copy(z_raw, a->z_ecef);
     } else {
+        const double *nis = s->filt[which].nis; /* this update's, sys_measure */
+        a->suspect = nis[0] > s->cfg.integrity.suspect_nis || nis[1] > s->cfg.integrity.suspect_nis ||
+                     nis[2] > s->cfg.integrity.suspect_nis;
         a->gated_run = 0;
         a->last_ok_us = t;
         if (which == VPMS_IMU2) {
@@ -354,6 +361,11 @@ uint32_t sys_integrity_flags(struct vpms_sys *s, int64_t t_us, int have_base)
         s->have_degraded = 1;
     } else if (s->have_degraded && (double)(t_us - s->last_degraded_us) * 1e-6 < ic->settle_s) {
         fl |= VPMS_INV_SETTLING;
+    }
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        if (sys_has_imu(s, i) && s->ag[i].suspect) {
+            fl |= VPMS_INV_SUSPECT; /* this epoch only: a lone outlier costs one epoch */
+        }
     }
     return fl;
 }

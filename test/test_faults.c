@@ -43,13 +43,14 @@ typedef enum {
     F_DS_OUTLIER,  /* 5 % of DS samples +-50 DS sigmas per axis */
     F_DS_DROPOUT,
     F_NS_SPIKE,    /* one NS sample off by arg m */
-    F_NS_DROPOUT
+    F_NS_DROPOUT,
+    F_IMU2_SPIKE   /* arg rad/s added to IMU2's x rate: an error no flag announces */
 } fkind_t;
 
 static const char *const kind_name[] = {
     "none", "imu2_gap", "imu1_gap", "imu2_nan", "imu1_nan", "imu2_stuck", "imu1_stuck",
     "ns_step", "clock_step", "future_stamp", "all_nan", "ds_outlier", "ds_dropout",
-    "ns_spike", "ns_dropout"};
+    "ns_spike", "ns_dropout", "imu2_spike"};
 
 typedef struct {
     fkind_t kind;
@@ -137,6 +138,9 @@ static vpms_status_t f_read_imu(void *ctx, int which, int64_t up_to_us, vpms_imu
             memcpy(s->w_body_rad_s, h->stuck[which].w_body_rad_s, sizeof s->w_body_rad_s);
             memcpy(s->f_body_mps2, h->stuck[which].f_body_mps2, sizeof s->f_body_mps2);
         }
+        if (k == F_IMU2_SPIKE && mine2) {
+            s->w_body_rad_s[0] += h->f.arg;
+        }
         if (k == F_FUTURE && mine2 && !h->future_done) {
             s->t_us += (int64_t)llround(h->f.arg * 1e6);
             h->future_done = 1;
@@ -214,6 +218,7 @@ typedef struct {
     uint32_t flags_seen;     /* every integrity flag raised from t0 on */
     vpms_output_t last;      /* the last output (counters) */
     double sig_max;          /* largest disp sigma seen from t0 on */
+    long n_suspect, n_epochs; /* epochs flagged SUSPECT (from 5 s on), all epochs */
 } res_t;
 
 static int g_trace; /* VPMS_FAULT_TRACE: print the run's error history */
@@ -290,9 +295,20 @@ static vpms_status_t run_case(const sim_preset_t *p, uint64_t seed, const fault_
             }
             over5 |= !(fabs(e[i]) <= 5.0 * out.disp_sigma_m[i]);
         }
-        if (out.valid && over5 && t > 5.0) {
+        if (out.valid && over5) {
             r->n_viol++;
+            if (g_trace) {
+                printf("VIOLATION t %.2f e %.4f %.4f %.4f sig %.4f %.4f %.4f\n", t, e[0], e[1], e[2],
+                       out.disp_sigma_m[0], out.disp_sigma_m[1], out.disp_sigma_m[2]);
+            }
         }
+        /* valid but for SUSPECT (a single epoch's innovation test): the
+         * recovery figures; SUSPECT epochs are counted as lost availability */
+        const int valid_nosus = (out.integrity & ~(uint32_t)VPMS_INV_SUSPECT) == 0u;
+        if ((out.integrity & VPMS_INV_SUSPECT) && t >= 5.0) {
+            r->n_suspect++;
+        }
+        r->n_epochs++;
         if (g_trace && f->kind != F_NONE && t >= f->t0_s - 1.0 && t <= anchor + 35.0 &&
             (k % (int64_t)(p->imu_rate_hz / 2u) == 0 || (t < anchor + 3.0 && k % (int64_t)(p->imu_rate_hz / 20u) == 0))) {
             printf("%7.2f e %8.4f %8.4f %8.4f  sig %8.4f %8.4f %8.4f  flags 0x%03x  dsb %8.4f %8.4f %8.4f\n", t,
@@ -310,7 +326,7 @@ static vpms_status_t run_case(const sim_preset_t *p, uint64_t seed, const fault_
                 r->max_err[i] = fmax(r->max_err[i], fabs(e[i]));
                 r->sig_max = fmax(r->sig_max, out.disp_sigma_m[i]);
             }
-            if (!out.valid && t >= anchor) {
+            if (!valid_nosus && t >= anchor) {
                 r->rec_s = t - anchor;
             }
         }
@@ -319,7 +335,7 @@ static vpms_status_t run_case(const sim_preset_t *p, uint64_t seed, const fault_
                 ss[i] += e[i] * e[i];
             }
             ++n_after;
-            if (t >= anchor + 30.0 && !out.valid) {
+            if (t >= anchor + 30.0 && !valid_nosus) {
                 r->valid_after = 0;
             }
         }
@@ -443,6 +459,33 @@ static void test_ds_outliers(void **state) { (void)state; check_fault(F_DS_OUTLI
 static void test_ds_dropout_10(void **state) { (void)state; check_fault(F_DS_DROPOUT, 10.0, 0.0); }
 static void test_ns_spike(void **state) { (void)state; check_fault(F_NS_SPIKE, 0.0, 100.0); }
 
+/* A wrong IMU2 rate nothing flags (0.05 s at +2 rad/s: 0.1 rad of attitude):
+ * the DS is gated from then on; the filter is reset from NS + DS. */
+static void test_lockout_recovery(void **state)
+{
+    (void)state;
+    const fault_t f = {F_IMU2_SPIKE, T_FAULT, 0.05, 2.0};
+    res_t r;
+    assert_int_equal(run_case(&sim_preset_paper, 1, &f, T_RUN, &r), VPMS_OK);
+    print_message("imu2_spike: max err %.4f %.4f %.4f after %.4f %.4f %.4f rec %.2f flags 0x%x viol %ld resets %u/%u\n",
+                  r.max_err[0], r.max_err[1], r.max_err[2], r.rms_after[0], r.rms_after[1], r.rms_after[2],
+                  r.rec_s, r.flags_seen, r.n_viol, r.last.counters.resets[0], r.last.counters.resets[1]);
+    assert_true(r.finite);
+    /* nothing announces this error: the SUSPECT innovation test catches it
+     * within an epoch or two of its crossing 5 sigma (without it: ~20) */
+    assert_true(r.n_viol <= 2);
+    assert_true(r.last.counters.resets[VPMS_IMU2] >= 1u);
+    assert_true(r.flags_seen & VPMS_INV_RESET);
+    assert_true(r.valid_after);
+    /* a reset re-converges to the fault-free accuracy class; on an axis whose
+     * fault-free error happens to be ~1 mm (the DS systematic draw), a few mm
+     * above it are still a quarter of the filter's own sigma (0.02 m) */
+    const res_t *ref = ref_for(anchor_s(&f));
+    for (int i = 0; i < 3; ++i) {
+        assert_true(r.rms_after[i] <= 2.0 * ref->rms_after[i] + 0.005);
+    }
+}
+
 /* ---- push-level rules ----------------------------------------------------- */
 
 static void setup_sys(vpms_config_t *cfg)
@@ -505,6 +548,43 @@ static void test_single_future_stamp(void **state)
     assert_int_equal(out.counters.clock_steps, 0u);
 }
 
+/* One sensor's clock stepping alone is that sensor's fault: its samples are
+ * rejected (counted), the grid stays; all of them stepping together moves it. */
+static void test_clock_step_one_vs_all(void **state)
+{
+    (void)state;
+    vpms_config_t cfg;
+    vpms_output_t out;
+    vpms_imu_sample_t s;
+    setup_sys(&cfg);
+    for (int k = 0; k < 100; ++k) {
+        imu_sample_at((int64_t)k * 1000, 1e-3 * (double)(k + 1), &s);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU1, &s), VPMS_OK);
+        s.t_us += (k >= 50) ? 1000000 : 0; /* IMU2's clock steps +1 s at tick 50 */
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &s), k >= 50 ? VPMS_E_TIME : VPMS_OK);
+        (void)vpms_step(&g_sys, &out);
+    }
+    assert_int_equal(out.counters.clock_steps, 0u);
+    assert_int_equal(out.health[VPMS_SENSOR_IMU2].rejected_time, 50u);
+    assert_true(out.integrity & VPMS_INV_COAST_IMU2);
+    assert_true(out.integrity & VPMS_INV_CLOCK_STEP);
+    assert_int_equal(vpms_next_tick_us(&g_sys), 100000);
+    /* now both IMUs (the DS never sent anything): the grid follows */
+    for (int k = 100; k < 200; ++k) {
+        imu_sample_at((int64_t)k * 1000 + 1000000, 1e-3 * (double)(k + 1), &s);
+        const vpms_status_t s1 = vpms_push_imu(&g_sys, VPMS_IMU1, &s);
+        const vpms_status_t s2 = vpms_push_imu(&g_sys, VPMS_IMU2, &s);
+        if (k >= 150) {
+            assert_int_equal(s1, VPMS_OK);
+            assert_int_equal(s2, VPMS_OK);
+        }
+        (void)vpms_step(&g_sys, &out);
+    }
+    assert_int_equal(out.counters.clock_steps, 1u);
+    assert_int_equal(vpms_next_tick_us(&g_sys), 200000 + 1000000);
+    assert_false(out.integrity & (VPMS_INV_COAST_IMU1 | VPMS_INV_COAST_IMU2));
+}
+
 static void test_config_fields(void **state)
 {
     (void)state;
@@ -529,6 +609,10 @@ static void test_config_fields(void **state)
     vpms_config_default(&cfg);
     cfg.integrity.settle_s = -1.0;
     assert_int_equal(vpms_config_validate(&cfg, &bad), VPMS_E_CONFIG);
+    vpms_config_default(&cfg);
+    cfg.integrity.suspect_nis = cfg.gate_nis + 1.0;
+    assert_int_equal(vpms_config_validate(&cfg, &bad), VPMS_E_CONFIG);
+    assert_string_equal(bad, "integrity.suspect_nis");
 }
 
 /* ---- the campaign (VPMS_FAULT_CAMPAIGN=N) ---------------------------------- */
@@ -665,8 +749,11 @@ int main(void)
         const fault_t f = {(fkind_t)kind, C_T0, dur, arg};
         res_t r;
         g_trace = 1;
-        return run_case(preset ? &sim_preset_tactical : &sim_preset_paper, (uint64_t)seed, &f, C_RUN, &r) !=
-               VPMS_OK;
+        const vpms_status_t st = run_case(preset ? &sim_preset_tactical : &sim_preset_paper, (uint64_t)seed, &f,
+                                          C_RUN, &r);
+        printf("violations %ld, suspect epochs %ld of %ld, recovery %.2f s, resets %u/%u\n", r.n_viol, r.n_suspect, r.n_epochs, r.rec_s, r.last.counters.resets[0],
+               r.last.counters.resets[1]);
+        return st != VPMS_OK;
     }
     const char *env = getenv("VPMS_FAULT_CAMPAIGN");
     if (env != NULL && atoi(env) > 0) {
@@ -676,6 +763,7 @@ int main(void)
         cmocka_unit_test(test_config_fields),
         cmocka_unit_test(test_stuck_count),
         cmocka_unit_test(test_single_future_stamp),
+        cmocka_unit_test(test_clock_step_one_vs_all),
         cmocka_unit_test(test_fault_free),
         cmocka_unit_test(test_imu2_gap_10ms),
         cmocka_unit_test(test_imu2_gap_05),
@@ -692,6 +780,7 @@ int main(void)
         cmocka_unit_test(test_ds_outliers),
         cmocka_unit_test(test_ds_dropout_10),
         cmocka_unit_test(test_ns_spike),
+        cmocka_unit_test(test_lockout_recovery),
     };
     return cmocka_run_group_tests_name("faults", tests, NULL, NULL);
 }

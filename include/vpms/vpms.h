@@ -182,6 +182,10 @@ typedef struct {
     /** After every degraded condition ends, the outputs stay flagged
      *  VPMS_INV_SETTLING for this long. Default 2 s; 0..60. */
     double settle_s;
+    /** A position update (accepted or gated) with a scalar NIS above this
+     *  flags its epoch VPMS_INV_SUSPECT (the filter and the measurement
+     *  disagree: one of them is wrong). Default 9 (3 sigma); 1..gate_nis. */
+    double suspect_nis;
 } vpms_integrity_config_t;
 
 /** Initial navigation uncertainty of each IMU (eqs. 7.7, 7.8). */
@@ -256,7 +260,10 @@ enum {
     VPMS_INV_DS_STALE = 1u << 7,    /**< no accepted DS update for integrity.ds_max_age_s */
     VPMS_INV_GATED = 1u << 8,       /**< a filter's position aiding gated 10 epochs in a row */
     VPMS_INV_NS_STALE = 1u << 9,    /**< no usable NS sample (older than ns.max_age_s) */
-    VPMS_INV_SETTLING = 1u << 10    /**< one of the above ended less than settle_s ago */
+    VPMS_INV_SETTLING = 1u << 10,   /**< one of the above ended less than settle_s ago */
+    VPMS_INV_SUSPECT = 1u << 11     /**< the last position update of a filter had a scalar NIS
+                                         above integrity.suspect_nis (this epoch only: not
+                                         followed by SETTLING) */
 };
 
 /** Fault-handling counters (since vpms_init). */
