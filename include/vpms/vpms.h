@@ -345,8 +345,13 @@ vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg,
 /**
  * Queue a sample. Samples of one sensor must come in increasing time order.
  * @return VPMS_OK; VPMS_E_NULL; VPMS_E_NONFINITE or VPMS_E_RANGE (bad values);
- *         VPMS_E_TIME (not after the previous sample of this sensor, or older
- *         than the tick already processed); VPMS_E_FULL (queue full).
+ *         VPMS_E_TIME (not after the previous sample of this sensor, older
+ *         than the tick already processed, or stamped more than
+ *         integrity.time_lead_max_s ahead of the next tick, for an IMU at most
+ *         VPMS_QUEUE_LEN / 2 ticks); VPMS_E_FULL (queue full). vpms_push_imu:
+ *         VPMS_E_RANGE also for a stuck sample (integrity.stuck_count).
+ *         A rejected sample may re-synchronise the tick grid (clock step,
+ *         integrity.clock_step_confirm_s).
  *         Every rejection is counted in the sensor's health.
  *         vpms_push_imu also returns VPMS_E_RANGE for a bad `which` and
  *         VPMS_E_STATE for IMU1 when cfg.use_imu1 is 0 (not counted: no such
