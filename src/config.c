@@ -79,7 +79,7 @@ void vpms_config_default(vpms_config_t *cfg)
     cfg->integrity.time_lead_max_s = 0.2;
     cfg->integrity.clock_step_confirm_s = 0.02;
     cfg->integrity.recovery_gate_s = 2.0;
-    cfg->integrity.ns_step_confirm_s = 1.0;
+    cfg->integrity.ns_step_confirm_s = 0.5;
     cfg->integrity.coast_mean_tau_s = 1.0;
     cfg->integrity.ds_max_age_s = 0.5;
     cfg->integrity.settle_s = 2.0;

@@ -125,6 +125,7 @@ struct vpms_sys {
     int have_degraded;
     int64_t ns_step_since_us;            /* both filters gated alike since */
     uint32_t ns_step_run;
+    double ns_step_sum[3];               /* sum of the mean innovation over the run */
     vpms_integrity_counters_t icnt;
 };
 

@@ -196,11 +196,14 @@ static int innovations_agree(const struct vpms_sys *s)
     return 1;
 }
 
+/* The step: the mean of both filters' innovations over the confirmation run
+ * (the NS and DS noise of a single epoch would move both mechanisations by
+ * ~1 cm, which the next updates would partly book into the DS bias). */
 static void ns_step(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
 {
     double dr[3], zero[3] = {0.0, 0.0, 0.0};
     for (int k = 0; k < 3; ++k) {
-        dr[k] = 0.5 * (s->ag[VPMS_IMU1].z_ecef[k] + s->ag[VPMS_IMU2].z_ecef[k]);
+        dr[k] = s->ns_step_sum[k] / (double)s->ns_step_run;
     }
     for (int i = 0; i < VPMS_N_IMU; ++i) {
         vpms_status_t st = vpms_mech_correct(&s->mech[i], zero, zero, dr);
@@ -267,9 +270,16 @@ void sys_integrity_epoch(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst)
     if (both && innovations_agree(s)) {
         if (s->ns_step_run == 0u) {
             s->ns_step_since_us = t_us;
+            vpms_v3_zero(s->ns_step_sum);
         }
         s->ns_step_run++;
-        if ((double)(t_us - s->ns_step_since_us) * 1e-6 >= ic->ns_step_confirm_s) {
+        for (int k = 0; k < 3; ++k) {
+            s->ns_step_sum[k] += 0.5 * (s->ag[VPMS_IMU1].z_ecef[k] + s->ag[VPMS_IMU2].z_ecef[k]);
+        }
+        /* at least two NS periods: one NS spike is held for one period */
+        const double two_ns = 2.0 / (double)s->cfg.ns_rate_hz;
+        const double confirm = (ic->ns_step_confirm_s > two_ns) ? ic->ns_step_confirm_s : two_ns;
+        if ((double)(t_us - s->ns_step_since_us) * 1e-6 >= confirm) {
             ns_step(s, t_us, worst);
             s->ns_step_run = 0;
         }

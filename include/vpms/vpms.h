@@ -168,9 +168,10 @@ typedef struct {
      *  covariance block back to cfg.init. Default 2 s; 0.1..60. */
     double recovery_gate_s;
     /** NS step: the NS position innovations of both filters gated and equal
-     *  (within 5 sigma + 0.1 m) for this long move both mechanisations by the
-     *  step, as one reset (the relative outputs are not touched). Must be
-     *  below recovery_gate_s. Default 1 s; 0.1..60. */
+     *  (within 5 sigma + 0.1 m) for this long (at least 2 NS periods: a
+     *  single NS spike is held for one) move both mechanisations by their
+     *  mean, as one reset (the relative outputs are not touched). Must be
+     *  below recovery_gate_s. Default 0.5 s; 0.1..60. */
     double ns_step_confirm_s;
     /** Time constant of the running mean and variance of each IMU's samples:
      *  a coasted tick uses the mean, and the filter's navigation covariance
