@@ -25,13 +25,18 @@ void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3]
     if (st == VPMS_OK) {
         st = vpms_em_measurement(&f2->model, a_ns, r_k2c, h, l1);
     }
+    double z_raw[3];
     if (st == VPMS_OK) {
         double lev[3], rho[3];
         vpms_v3_add(r_k2c, r_k1c, lev);
         vpms_m3_mul_v(a_ns, lev, rho);
         sys_lever_noise(s, rho, l1);
         sys_dx_prior(s, f2, dx);
+        sys_prior_innovation(f2, z, CH3(h), dx, z_raw); /* before sys_measure whitens z */
         st = sys_measure(s, f2, z, h, l1, dx, &gated);
+    }
+    if (st == VPMS_OK) {
+        sys_guard_note(s, VPMS_IMU2, gated, z_raw);
     }
     if (st == VPMS_OK && gated) {
         s->ep.health[VPMS_SENSOR_DS].rejected_gate++;

@@ -142,12 +142,17 @@ void sys_aid_ns_position(struct vpms_sys *s, const double r_n[3], const double a
     if (st == VPMS_OK) {
         st = vpms_em_measurement(&f->model, a_ns, NULL, h, l1);
     }
+    double z_raw[3];
     if (st == VPMS_OK) {
         double rho[3];
         vpms_m3_mul_v(a_ns, s->cfg.r_k1_ns_m, rho);
         sys_lever_noise(s, rho, l1);
         sys_dx_prior(s, f, dx);
+        sys_prior_innovation(f, z, CH3(h), dx, z_raw); /* before sys_measure whitens z */
         st = sys_measure(s, f, z, h, l1, dx, &gated);
+    }
+    if (st == VPMS_OK) {
+        sys_guard_note(s, VPMS_IMU1, gated, z_raw);
     }
     if (st == VPMS_OK && gated) {
         s->ep.health[VPMS_SENSOR_NS].rejected_gate++;

@@ -147,6 +147,15 @@ static int rule_ok(const vpms_config_t *cfg, size_t offset)
     if (offset == offsetof(vpms_config_t, epoch_apply_ticks)) {
         return cfg->epoch_apply_ticks <= cfg->filter_divisor;
     }
+    if (offset == offsetof(vpms_config_t, integrity.clock_step_confirm_s)) {
+        return cfg->integrity.clock_step_confirm_s >= 2.0 / (double)imu;
+    }
+    if (offset == offsetof(vpms_config_t, integrity.ns_step_confirm_s)) {
+        return cfg->integrity.ns_step_confirm_s < cfg->integrity.recovery_gate_s;
+    }
+    if (offset == offsetof(vpms_config_t, integrity.suspect_nis)) {
+        return cfg->integrity.suspect_nis <= cfg->gate_nis;
+    }
     if (offset == offsetof(vpms_config_t, ns_rate_hz)) {
         return cfg->ns_rate_hz <= imu;
     }

@@ -10,6 +10,8 @@
  *   sys_correct.c  correction: closed-loop feedback (eq. 8.1), open loop (eq. 7.9)
  *   sys_output.c   outputs: eq. 8.2, their covariance, the filter reports
  *   sys_init.c     set-up
+ *   sys_integrity.c  fault handling: coasting model, covariance inflation and
+ *                  reset, lock-out recovery, NS steps, the validity rule
  */
 #ifndef VPMS_SRC_SYS_H
 #define VPMS_SRC_SYS_H
@@ -27,6 +29,7 @@
 #define SYS_MAGIC 0x56504d53u /* "VPMS" */
 /* C99 does not convert double (*)[3] to const double (*)[3] implicitly. */
 #define CM3(m) ((const double (*)[3])(m))
+#define CH3(m) ((const double (*)[N_MAX])(m))
 #define N_MAX VPMS_EM_N_MAX
 #define WORK_LEN (VPMS_UD_WORK_LEN(VPMS_EM_N_MAX, VPMS_EM_NA, VPMS_EM_QW) + 3u * VPMS_EM_N_MAX)
 
@@ -86,6 +89,8 @@ typedef struct {
     double r_n[3];                       /* then: NS position at t_us, ECS (m) */
     double a_ns[3][3];                   /* ... and attitude, carried (sys_ns_carried) */
     double carry_var;                    /* ... its carry variance (rad^2) */
+    double q_add[VPMS_N_IMU][6];         /* coast variance booked for this time update */
+    int64_t shift_us;                    /* clock steps since the last capture, us */
     /* out */
     vpms_status_t status;                /* last failure of the epoch, else OK */
     vpms_sensor_health_t health[VPMS_N_SENSORS]; /* the epoch's counts, added at apply */
@@ -98,6 +103,29 @@ typedef struct {
     double acc_var[3];
     vpms_filter_report_t report[VPMS_N_IMU];
 } sys_epoch_t;
+
+/* Fault handling of one IMU (sys_intake.c, sys_integrity.c). */
+typedef struct {
+    double mean[6], var[6];    /* running mean / variance of (w, f) samples, body */
+    double dev[6], dev_var[6]; /* leaky integral of (sample - mean) and its running variance:
+                                  the vibration angle / velocity about the mean */
+    uint32_t n;                /* samples in the statistics (saturates) */
+    double last[6];            /* values of the last sample that passed the value checks */
+    int have_last;
+    uint32_t repeats;          /* consecutive bit-identical repeats of it */
+    uint32_t coast_ticks;      /* consecutive coasted ticks (0: not coasting) */
+    double q_add[6];           /* coast variance for the next time update, body axes */
+} imu_guard_t;
+
+/* Lock-out watch of one filter's position aiding. */
+typedef struct {
+    int64_t last_ok_us;        /* tick time of the last accepted position update */
+    uint32_t gated_run;        /* epochs in a row with the position update gated */
+    int64_t gated_since_us;
+    int gated_now;             /* gated at this epoch */
+    int suspect;               /* the last update gated or a scalar NIS > suspect_nis */
+    double z_ecef[3];          /* raw innovation of that gated update, ECS */
+} aid_guard_t;
 
 /* The system. */
 struct vpms_sys {
@@ -150,6 +178,32 @@ struct vpms_sys {
     uint64_t last_capture_tick;          /* epoch tick of the last capture */
     uint64_t apply_tick;                 /* split mode: the hand-off tick of ep */
     vpms_sched_health_t sched;
+
+    /* fault handling (sys_integrity.c) */
+    imu_guard_t ig[VPMS_N_IMU];
+    aid_guard_t ag[VPMS_N_IMU];
+    int t_streak[VPMS_N_SENSORS];        /* only time-rejected samples since t_since_us */
+    int64_t t_since_us[VPMS_N_SENSORS];  /* tick time when that streak began */
+    int64_t t_off_us[VPMS_N_SENSORS];    /* offset of its last sample to the tick grid */
+    int64_t last_ds_ok_us;               /* last accepted DS update */
+    int64_t last_event_us;               /* last reset, NS step or clock step */
+    int have_event;
+    int64_t last_degraded_us;            /* last tick with an integrity flag */
+    int have_degraded;
+    int64_t ns_step_since_us;            /* both filters gated alike since */
+    uint32_t ns_step_run;
+    double ns_step_sum[3];               /* sum of the mean innovation over the run */
+    vpms_integrity_counters_t icnt;
+    /* the 1 kHz context's view of the filter context's fault state, taken at
+     * the hand-off (the integrity flags read it): */
+    aid_guard_t ag_rt[VPMS_N_IMU];
+    int64_t last_ds_ok_rt_us;
+    int64_t reset_event_rt_us;
+    int have_reset_event_rt;
+    uint32_t resets_rt[VPMS_N_IMU], ns_steps_rt;
+    int64_t clock_event_us;              /* last clock step (1 kHz context) */
+    int have_clock_event;
+    int64_t pending_shift_us;            /* clock steps not yet seen by the filter context */
 };
 
 /* Navigation solution of one IMU as corrected: closed loop it is the
@@ -257,6 +311,39 @@ void sys_open_loop_after_epoch(struct vpms_sys *s);
 void sys_propagate_nav_dx(struct vpms_sys *s, int which);
 /* The corrected navigation solution of IMU `which` from its mechanisation m. */
 void sys_nav_of(const struct vpms_sys *s, const vpms_mech_t *m, int which, nav_t *nv);
+
+/* ---- sys_integrity.c: fault handling ---- */
+/* A sample accepted at its tick: into the running statistics. */
+void sys_coast_observe(struct vpms_sys *s, int which, const double w[3], const double f[3]);
+/* A tick without a valid sample: the coasting sample (running mean, else the
+ * held one) into w, f; the coast variance is booked for the next time update. */
+void sys_coast_sample(struct vpms_sys *s, int which, double w[3], double f[3]);
+/* Add the booked coast variance of filter `which` to the white-noise Q1 of
+ * the model um (q1 is the caller's array that um->q1 then points to). */
+void sys_coast_inflate(struct vpms_sys *s, int which, const vpms_em_disc_t *d, vpms_ud_model_t *um,
+                       double q1[VPMS_EM_QW]);
+/* The innovation z - H dx of a measurement (ECS, before whitening): what the
+ * corrected solution is off by (closed loop dx = 0: z). */
+void sys_prior_innovation(const filt_t *f, const double z[3], const double h[3][N_MAX],
+                          const double dx[N_MAX], double out[3]);
+/* A position update of filter `which` at this epoch: accepted, or gated with
+ * raw innovation z_raw (ECS). */
+void sys_guard_note(struct vpms_sys *s, int which, int gated, const double z_raw[3]);
+/* After the aiding of an epoch at t: NS steps and lock-out recoveries. */
+void sys_integrity_epoch(struct vpms_sys *s, int64_t t_us, vpms_status_t *worst);
+/* 1 kHz context: move every time stamp it holds by shift_us (clock step);
+ * the filter context's follow at its next epoch (sys_integrity_shift). */
+void sys_clock_resync(struct vpms_sys *s, int64_t shift_us);
+/* Filter context: move its own time stamps by shift_us. */
+void sys_integrity_shift(struct vpms_sys *s, int64_t shift_us);
+/* 1 kHz context, at the hand-off: take the filter context's fault state. */
+void sys_integrity_handoff(struct vpms_sys *s);
+/* Filter context: correct the epoch's mechanisation `which` (and IMU1's
+ * attitude at the NS stamp) and keep the correction for the hand-off. */
+vpms_status_t sys_epoch_correct(struct vpms_sys *s, int which, const double theta[3], const double du[3],
+                                const double dr[3]);
+/* Integrity flags of the tick at t (VPMS_INV_*); also tracks settling. */
+uint32_t sys_integrity_flags(struct vpms_sys *s, int64_t t_us, int have_base);
 
 /* ---- sys_output.c: outputs ---- */
 /* Filter context: the outputs' covariance and the filter reports from the

@@ -11,24 +11,16 @@
 #include "sys.h"
 #include "vpms/geodesy.h"
 
-vpms_status_t sys_feedback(struct vpms_sys *s, int which, double dx[N_MAX])
+vpms_status_t sys_epoch_correct(struct vpms_sys *s, int which, const double theta[3], const double du[3],
+                                const double dr[3])
 {
-    filt_t *f = &s->filt[which];
     sys_epoch_t *ep = &s->ep;
-    /* U-D already holds the update; if the correction cannot be applied the
-     * filter's "error is zero" premise is false: mark it failed (below). */
-    vpms_status_t st = vpms_mech_correct(&ep->mech[which], &dx[VPMS_EM_THETA], &dx[VPMS_EM_DU],
-                                         &dx[VPMS_EM_DR]);
-    if (st == VPMS_OK) {
-        st = vpms_em_apply_correction(&f->est, dx);
-    }
+    vpms_status_t st = vpms_mech_correct(&ep->mech[which], theta, du, dr);
     if (st != VPMS_OK) {
-        f->bad = 1;
         return st;
     }
-    vpms_v3_copy(&dx[VPMS_EM_DR], f->last_dr);
     double rot[3][3], a[3][3];
-    vpms_m3_exp(&dx[VPMS_EM_THETA], rot);
+    vpms_m3_exp(theta, rot);
     if (which == VPMS_IMU1) {
         /* IMU1's attitude at the NS sample is compared with the NS attitude at
          * the next epoch (attitude_update): it takes the correction too. */
@@ -44,8 +36,25 @@ vpms_status_t sys_feedback(struct vpms_sys *s, int which, double dx[N_MAX])
     }
     vpms_m3_mul(CM3(rot), CM3(ep->rot[which]), a);
     vpms_m3_copy(CM3(a), ep->rot[which]);
-    vpms_v3_add(ep->du[which], &dx[VPMS_EM_DU], ep->du[which]);
-    vpms_v3_add(ep->dr[which], &dx[VPMS_EM_DR], ep->dr[which]);
+    vpms_v3_add(ep->du[which], du, ep->du[which]);
+    vpms_v3_add(ep->dr[which], dr, ep->dr[which]);
+    return VPMS_OK;
+}
+
+vpms_status_t sys_feedback(struct vpms_sys *s, int which, double dx[N_MAX])
+{
+    filt_t *f = &s->filt[which];
+    /* U-D already holds the update; if the correction cannot be applied the
+     * filter's "error is zero" premise is false: mark it failed (below). */
+    vpms_status_t st = sys_epoch_correct(s, which, &dx[VPMS_EM_THETA], &dx[VPMS_EM_DU], &dx[VPMS_EM_DR]);
+    if (st == VPMS_OK) {
+        st = vpms_em_apply_correction(&f->est, dx);
+    }
+    if (st != VPMS_OK) {
+        f->bad = 1;
+        return st;
+    }
+    vpms_v3_copy(&dx[VPMS_EM_DR], f->last_dr);
     return st;
 }
 
@@ -125,6 +134,7 @@ void sys_epoch_apply(struct vpms_sys *s, uint64_t k, int exact, vpms_status_t *w
         memcpy(s->acc_var, ep->acc_var, sizeof s->acc_var);
         memcpy(s->report, ep->report, sizeof s->report);
     }
+    sys_integrity_handoff(s);
     s->sched.epochs_applied++;
     ep->state = EPOCH_IDLE;
 }

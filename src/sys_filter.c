@@ -50,6 +50,7 @@ static vpms_status_t time_update(struct vpms_sys *s, int which)
     filt_t *f = &s->filt[which];
     const sys_epoch_t *ep = &s->ep;
     vpms_ud_model_t um;
+    double q1_coast[VPMS_EM_QW];
     uint64_t n_sub64 = (ep->periods + 3u) / 4u;
     uint32_t n_sub = n_sub64 > TU_MAX_SUBSTEPS ? TU_MAX_SUBSTEPS : (uint32_t)n_sub64;
     n_sub = n_sub < 1u ? 1u : n_sub;
@@ -60,6 +61,9 @@ static vpms_status_t time_update(struct vpms_sys *s, int which)
     }
     if (st == VPMS_OK) {
         st = vpms_em_ud_model(&s->disc, &um);
+    }
+    if (st == VPMS_OK) { /* a coasted interval: its variance (sys_integrity.c) */
+        sys_coast_inflate(s, which, &s->disc, &um, q1_coast);
     }
     for (uint32_t j = 0; j < n_sub && st == VPMS_OK; ++j) {
         st = vpms_ud_time_update(&f->ud, &um, s->work, WORK_LEN);
@@ -147,6 +151,9 @@ void sys_epoch_capture(struct vpms_sys *s, uint64_t k, int64_t t_us)
         }
         ep->mech[i] = s->mech[i];
         ep->corrected[i] = 0;
+        /* the coast variance booked since the last capture (sys_integrity.c) */
+        memcpy(ep->q_add[i], s->ig[i].q_add, sizeof ep->q_add[i]);
+        memset(s->ig[i].q_add, 0, sizeof s->ig[i].q_add);
     }
     ep->ns = s->ns;
     vpms_v3_copy(s->ns_rate_ecef, ep->ns_rate_ecef);
@@ -160,6 +167,8 @@ void sys_epoch_capture(struct vpms_sys *s, uint64_t k, int64_t t_us)
         ep->carry_var = s->carry_var;
     }
     sys_ds_for_epoch(s, t_us);
+    ep->shift_us = s->pending_shift_us; /* clock steps since the last capture */
+    s->pending_shift_us = 0;
     ep->status = VPMS_OK;
     memset(ep->health, 0, sizeof ep->health);
     ep->have_cov = 0;
@@ -205,8 +214,10 @@ static void epoch_aiding(struct vpms_sys *s)
 
 void sys_epoch_run(struct vpms_sys *s)
 {
+    sys_integrity_shift(s, s->ep.shift_us);
     epoch_time_update(s);
     epoch_aiding(s);
+    sys_integrity_epoch(s, s->ep.t_us, &s->ep.status); /* NS steps, lock-out recovery */
     for (int i = 0; i < VPMS_N_IMU; ++i) {
         size_t bad_index = 0;
         if (sys_has_imu(s, i) && !s->filt[i].bad && vpms_ud_check(&s->filt[i].ud, &bad_index) != VPMS_OK) {

@@ -334,9 +334,16 @@ void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms
     }
     double w1[3], dw1[3];
     base_rate(s, &b, have_base, w1, dw1);
+    const uint32_t flags = sys_integrity_flags(s, t_us, have_base);
     if (out == NULL) {
         return;
     }
+    out->integrity = flags;
+    out->valid = (flags == 0u);
+    out->ds_age_s = (double)(t_us - s->last_ds_ok_rt_us) * 1e-6;
+    out->counters = s->icnt;
+    memcpy(out->counters.resets, s->resets_rt, sizeof out->counters.resets); /* the hand-off's */
+    out->counters.ns_steps = s->ns_steps_rt;
     double v_e[3], a_e[3];
     out->t_us = t_us;
     out->tick = k;

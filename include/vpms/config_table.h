@@ -103,6 +103,26 @@ extern "C" {
     X("ns", "att_lever_sigma_rad", ns.att_lever_sigma_rad, F64, "rad", 0.0, 0.0, 0.1, \
       "fixed 1-sigma of the carried NS attitude times the lever arms, in the position measurements")
 
+#define VPMS_CONFIG_TABLE_INTEGRITY(X) \
+    X("integrity", "stuck_count", integrity.stuck_count, U32, "samples", 4, 0, 1000000, \
+      "bit-identical repeats of an IMU sample rejected from this count on; 0 disables") \
+    X("integrity", "time_lead_max_s", integrity.time_lead_max_s, F64, "s", 0.2, 1e-3, 60.0, \
+      "a sample stamped further ahead of the tick is rejected on its own") \
+    X("integrity", "clock_step_confirm_s", integrity.clock_step_confirm_s, F64, "s", 0.02, 2e-4, 1.0, \
+      "all IMUs time-rejected alike this long: the tick grid moves (>= 2 ticks)") \
+    X("integrity", "recovery_gate_s", integrity.recovery_gate_s, F64, "s", 2.0, 0.1, 60.0, \
+      "position aiding gated this long: the filter is reset from NS + DS") \
+    X("integrity", "ns_step_confirm_s", integrity.ns_step_confirm_s, F64, "s", 0.5, 0.1, 60.0, \
+      "both filters' NS innovations agree this long: an NS step, followed; < recovery_gate_s") \
+    X("integrity", "coast_mean_tau_s", integrity.coast_mean_tau_s, F64, "s", 1.0, 0.01, 100.0, \
+      "time constant of the running mean a coasted tick uses") \
+    X("integrity", "ds_max_age_s", integrity.ds_max_age_s, F64, "s", 0.5, 0.01, 60.0, \
+      "an older last accepted DS update flags the outputs DS_STALE") \
+    X("integrity", "settle_s", integrity.settle_s, F64, "s", 2.0, 0.0, 60.0, \
+      "outputs stay flagged SETTLING this long after a degraded condition") \
+    X("integrity", "suspect_nis", integrity.suspect_nis, F64, "1", 9.0, 1.0, 1e12, \
+      "a position update with a scalar NIS above this flags its epoch SUSPECT; <= gate_nis")
+
 #define VPMS_CONFIG_TABLE_INIT(X, i) \
     X("init" #i, "theta_sigma_rad", init[i].theta_sigma_rad, F64, "rad", 1e-2, 1e-9, 1.0, "initial attitude, 1-sigma") \
     X("init" #i, "du_sigma_mps", init[i].du_sigma_mps, F64, "m/s", 0.05, 1e-9, 1e3, "initial velocity, 1-sigma") \
@@ -111,13 +131,14 @@ extern "C" {
 /** All rows in validation order (the first bad row is the one reported). */
 #define VPMS_CONFIG_TABLE(X) \
     VPMS_CONFIG_TABLE_SYSTEM(X) VPMS_CONFIG_TABLE_IMU(X, 0) VPMS_CONFIG_TABLE_INIT(X, 0) \
-    VPMS_CONFIG_TABLE_IMU(X, 1) VPMS_CONFIG_TABLE_INIT(X, 1) VPMS_CONFIG_TABLE_DS(X) VPMS_CONFIG_TABLE_NS(X)
+    VPMS_CONFIG_TABLE_IMU(X, 1) VPMS_CONFIG_TABLE_INIT(X, 1) VPMS_CONFIG_TABLE_DS(X) VPMS_CONFIG_TABLE_NS(X) \
+    VPMS_CONFIG_TABLE_INTEGRITY(X)
 
 typedef enum { VPMS_CFG_F64, VPMS_CFG_U32, VPMS_CFG_I32, VPMS_CFG_I64 } vpms_config_type_t;
 
 /** One row of the table, as data. */
 typedef struct {
-    const char *section;  /**< file section: system, imu0, imu1, init0, init1, ds, ns */
+    const char *section;  /**< file section: system, imu0, imu1, init0, init1, ds, ns, integrity */
     const char *key;      /**< key within the section */
     const char *path;     /**< C member designator, e.g. "imu[1].gyro_markov_tau_s" */
     size_t offset;        /**< offsetof(vpms_config_t, member) */

@@ -75,7 +75,7 @@ static int handler(void *user, const char *section, const char *name, const char
         return 1;
     }
     if (!known_section) {
-        return fail(p, "unknown section [%s] (system, imu0, imu1, init0, init1, ds, ns)", section);
+        return fail(p, "unknown section [%s] (system, imu0, imu1, init0, init1, ds, ns, integrity)", section);
     }
     return fail(p, "unknown key '%s' in [%s]", name, section);
 }
