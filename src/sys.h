@@ -176,6 +176,7 @@ struct vpms_sys {
     int bad_rt[VPMS_N_IMU];
     sys_epoch_t ep;
     uint64_t last_capture_tick;          /* epoch tick of the last capture */
+    uint64_t epochs_run;                 /* filter context: epochs run (output covariance cadence) */
     uint64_t apply_tick;                 /* split mode: the hand-off tick of ep */
     vpms_sched_health_t sched;
 

@@ -253,7 +253,12 @@ void sys_epoch_outputs(struct vpms_sys *s)
         return;
     }
     sys_nav_of(s, &ep->mech[VPMS_IMU2], VPMS_IMU2, &t);
-    refresh_output_cov(s, &b, &t);
+    /* the first refresh at the first epoch with a base, then every
+     * output_cov_divisor epochs (ep keeps the last one for the hand-off) */
+    if (s->epochs_run % s->cfg.output_cov_divisor == 0u) {
+        refresh_output_cov(s, &b, &t);
+    }
+    s->epochs_run++;
     for (int i = 0; i < VPMS_N_IMU; ++i) {
         fill_report(s, i, &ep->report[i]);
     }

@@ -43,8 +43,9 @@ static void test_covers_struct(void **state)
         total_gap += gap;
         gap = 0;
     }
-    /* today: 4 B after ns.attitude_carry and after integrity.stuck_count */
-    assert_true(total_gap <= 8);
+    /* today: three 4-byte holes before 8-aligned members (system block,
+     * ns.attitude_carry, integrity.stuck_count) */
+    assert_true(total_gap <= 12);
 }
 
 static void test_defaults(void **state)

@@ -46,6 +46,8 @@ extern "C" {
     X("system", "phi_order", phi_order, U32, "1", 3, 1, 6, "series order N of the transition matrix (eq. 7.4)") \
     X("system", "epoch_apply_ticks", epoch_apply_ticks, U32, "ticks", 0, 0, 10000, \
       "split scheduling: corrections applied D ticks after the epoch; 0 = filter_divisor/2; <= filter_divisor") \
+    X("system", "output_cov_divisor", output_cov_divisor, U32, "epochs", 10, 1, 1000, \
+      "the outputs' covariance recomputed every N filter epochs") \
     X("system", "correction", correction, I32, "0|1", VPMS_CLOSED_LOOP, 0, 1, \
       "0 closed loop (eq. 8.1), 1 open loop") \
     X("system", "use_imu1", use_imu1, I32, "0|1", 1, 0, 1, "1: IMU1 and its filter; 0: the NS is the base") \

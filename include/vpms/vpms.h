@@ -248,6 +248,11 @@ typedef struct {
      *  filter_divisor / 2, at least 1. Unused by vpms_step, which applies each
      *  epoch at its own tick. */
     uint32_t epoch_apply_ticks;
+    /** The outputs' covariance (disp/vel sigma, dispvel_cov, acc sigma) is
+     *  recomputed every this many filter epochs (default 10: 10 Hz at the
+     *  default rates; it costs about a fifth of an epoch); 1..1000. The filter
+     *  reports are refreshed at every epoch. */
+    uint32_t output_cov_divisor;
     vpms_correction_t correction;/**< default closed loop (eq. 8.1) */
     int use_imu1;                /**< 1 (default): IMU1 + its filter; 0: NS is the base */
     double r_k1_ns_m[3];         /**< stored vector O->O1 in NS axes (m) */

@@ -13,7 +13,7 @@ ko() { echo "config-file: FAIL $*"; fail=$((fail + 1)); }
 "$B" --print "$tmp/d.ini" > "$tmp/p.ini" && sed 1d "$tmp/d.ini" > "$tmp/d1" && sed 1d "$tmp/p.ini" > "$tmp/p1" &&
     cmp -s "$tmp/d1" "$tmp/p1" && ok "--print reproduces the file" || ko "--print differs"
 n=$(grep -c '^[a-z_0-9]*\(\[[0-9]\]\)\? = ' "$tmp/d.ini")
-[ "$n" -eq 62 ] && ok "62 keys (14 system, 2 x 14 imu, 2 x 3 init, 7 ds, 7 ns)" || ko "$n keys, expected 62"
+[ "$n" -eq 72 ] && ok "72 keys (15 system, 2 x 14 imu, 2 x 3 init, 7 ds, 7 ns, 9 integrity)" || ko "$n keys, expected 72"
 # an edited value is read back
 sed 's/^gyro_arw_rad_s_rthz = .*/gyro_arw_rad_s_rthz = 2.5e-6/' "$tmp/d.ini" > "$tmp/e.ini"
 "$B" --print "$tmp/e.ini" | grep -q '^gyro_arw_rad_s_rthz = 2.5e-06$' && ok "edited value read" || ko "edited value"
@@ -66,10 +66,10 @@ for line in open(sys.argv[2]):
         k, v = (x.strip() for x in line.split("=", 1))
         ini[(sec, k)] = float(v)
 echo = {(s, k): v for s, kv in d["config"].items() for k, v in kv.items()}
-assert len(echo) == 62 and echo == ini, set(echo.items()) ^ set(ini.items())
+assert len(echo) == 72 and echo == ini, set(echo.items()) ^ set(ini.items())
 PYEOF
 then
-    ok "summary.json: version, commit, the 62 configuration fields (= --write-config)"
+    ok "summary.json: version, commit, the 72 configuration fields (= --write-config)"
 else
     ko "summary.json echo"
 fi
