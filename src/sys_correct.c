@@ -128,6 +128,7 @@ void sys_epoch_apply(struct vpms_sys *s, uint64_t k, int exact, vpms_status_t *w
         h->rejected_gate += e->rejected_gate;
         h->rejected_full += e->rejected_full;
         h->missing += e->missing;
+        h->rejected_stuck += e->rejected_stuck;
     }
     if (ep->have_cov) {
         memcpy(s->dispvel_cov, ep->dispvel_cov, sizeof s->dispvel_cov);

@@ -111,7 +111,7 @@ static void check_out(const vpms_output_t *o)
 static uint32_t push_rejections(const vpms_sensor_health_t *h)
 {
     return h->rejected_nonfinite + h->rejected_range + h->rejected_time + h->rejected_late +
-           h->rejected_full;
+           h->rejected_full + h->rejected_stuck;
 }
 
 static double corrupt_value(double v, uint8_t c)
