@@ -268,10 +268,13 @@ def main(argv):
     T = len(t) / fs
     print("%s: %s: %d samples at %.6g Hz, %.1f s" % (PROG, rec, len(t), fs, T), file=sys.stderr)
     res = {"gyro": [], "acc": []}
+    done = 0
     for kind, data in (("gyro", w), ("acc", f)):
         for k in range(3):
             res[kind].append(analyse_axis(data[:, k], fs))
-            print("%s: %s %s done" % (PROG, kind, "xyz"[k]), file=sys.stderr)
+            done += 1
+            # the progress style of every vpms tool: "PROG: WHAT DONE/TOTAL UNIT"
+            print("%s: Allan deviation %d/6 axes (%s %s)" % (PROG, done, kind, "xyz"[k]), file=sys.stderr)
     out = opts["--out"]
     os.makedirs(out, exist_ok=True)
     plot(os.path.join(out, "allan.png"), res, fs, "%s: %d samples, %.6g Hz, %.0f s"

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
+#include "sim/cli.h"
 
 #ifdef __linux__
 #include <sys/prctl.h>
@@ -212,8 +213,7 @@ vpms_status_t vlcm_stream_run(lcm_t *lcm, const vlcm_stream_config_t *c, vlcm_st
             break;
         }
         if (c->progress && t_k_us % 10000000 == 0) {
-            fprintf(stderr, "vpms-sim --lcm: t = %.0f / %.0f s\n", (double)t_k_us * 1e-6,
-                    c->duration_s);
+            cli_progress("vpms-sim", "streamed t", (double)t_k_us * 1e-6, c->duration_s, "s");
         }
     }
     s.res.wall_s = (double)(mono_ns() - start) * 1e-9;

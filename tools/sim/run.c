@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "sim/cli.h"
 #include "sim/sim_port.h"
 #include "vpms/config_table.h"
 #include "vpms/hal.h"
@@ -192,12 +193,14 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             ++res->ticks;
             const double t_s = (double)t_us * 1e-6;
             if (rc->progress == 1 && k % (int64_t)p->imu_rate_hz == 0) {
-                fprintf(stderr, "\rvpms-sim: run %u/%u  t = %6.1f / %.1f s", run + 1u, rc->runs,
-                        t_s, rc->duration_s);
+                /* the progress style of tools/sim/cli.c, redrawn on a terminal */
+                fprintf(stderr, "\rvpms-sim: run %u/%u, t %.0f/%.0f s", run + 1u, rc->runs, t_s,
+                        rc->duration_s);
                 fflush(stderr);
             } else if (rc->progress == 2 && k % (30 * (int64_t)p->imu_rate_hz) == 0) {
-                fprintf(stderr, "vpms-sim: run %u/%u  t = %6.1f / %.1f s\n", run + 1u, rc->runs,
-                        t_s, rc->duration_s);
+                char what[48];
+                snprintf(what, sizeof what, "run %u/%u, t", run + 1u, rc->runs);
+                cli_progress("vpms-sim", what, t_s, rc->duration_s, "s");
             }
             if (rc->estimates_csv != NULL && run == 0u && k % est_every == 0) {
                 FILE *f = rc->estimates_csv;
