@@ -16,7 +16,7 @@ $(HOST_PC): tools/gen-pc.sh
 	@mkdir -p $(@D)
 	sh tools/gen-pc.sh "$(PREFIX)" "$(CC)" "$(filter -D% -U%,$(CPPFLAGS) $(CFLAGS))" > $@.tmp && mv $@.tmp $@
 
-install: $(LIB) $(HOST_BIN_TOOLS) $(HOST_PC)
+install: $(LIB) $(HOST_BIN_TOOLS) $(HOST_PC) $(LCM_PY)/.stamp
 	$(INSTALL) -d $(DESTDIR)$(PREFIX)/include/vpms $(DESTDIR)$(PREFIX)/lib/pkgconfig \
 	  $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/vpms/lcm
 	$(INSTALL) -m 644 $(HDRS) $(DESTDIR)$(PREFIX)/include/vpms/
@@ -27,6 +27,9 @@ install: $(LIB) $(HOST_BIN_TOOLS) $(HOST_PC)
 	$(INSTALL) -m 755 tools/vpms_noise.py $(DESTDIR)$(PREFIX)/bin/vpms-noise
 	$(INSTALL) -m 644 $(LCM_TYPES) $(DESTDIR)$(PREFIX)/share/vpms/lcm/
 	$(INSTALL) -m 644 port/socketcan/vpms.dbc tools/requirements-plot.txt $(DESTDIR)$(PREFIX)/share/vpms/
+	$(INSTALL) -d $(DESTDIR)$(PREFIX)/share/vpms/python/vpms
+	$(INSTALL) -m 644 $(LCM_PY)/vpms/*.py $(DESTDIR)$(PREFIX)/share/vpms/python/vpms/
+	$(INSTALL) -m 644 tools/plot_sim.py $(DESTDIR)$(PREFIX)/share/vpms/python/
 
 uninstall:
 	rm -f $(addprefix $(DESTDIR)$(PREFIX)/include/vpms/,$(notdir $(HDRS)))

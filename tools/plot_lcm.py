@@ -48,6 +48,10 @@ except (ImportError, AttributeError):
 
 sys.dont_write_bytecode = True     # no tools/__pycache__ in the work tree
 sys.path.insert(0, HERE)
+# installed (make install): bin/plot_lcm.py, share/vpms/python/{plot_sim.py,vpms/}
+SHARE_PY = os.path.join(os.path.dirname(HERE), "share", "vpms", "python")
+if os.path.isdir(SHARE_PY):
+    sys.path.insert(1, SHARE_PY)
 import numpy as np  # noqa: E402
 import plot_sim  # noqa: E402  (sets the Agg backend)
 
@@ -329,7 +333,10 @@ def main(argv):
     ap.add_argument("--every", type=int, default=10, help="errors.csv every N ticks (default 10)")
     ap.add_argument("--est-every", type=int, default=100,
                     help="estimates.csv every N ticks (default 100)")
-    ap.add_argument("--types", default=os.path.join(ROOT, "build", "lcm", "py"),
+    default_types = os.path.join(ROOT, "build", "lcm", "py")
+    if not os.path.isdir(default_types) and os.path.isdir(os.path.join(SHARE_PY, "vpms")):
+        default_types = SHARE_PY
+    ap.add_argument("--types", default=default_types,
                     help="lcm-gen -p output holding package vpms (default build/lcm/py)")
     ap.add_argument("--psd-skip-s", type=float, default=10.0,
                     help="leave out the first S seconds (high-pass settling) from the PSD (default 10)")

@@ -18,6 +18,12 @@ n=$(grep -c '^[a-z_0-9]*\(\[[0-9]\]\)\? = ' "$tmp/d.ini")
 sed 's/^gyro_arw_rad_s_rthz = .*/gyro_arw_rad_s_rthz = 2.5e-6/' "$tmp/d.ini" > "$tmp/e.ini"
 "$B" --print "$tmp/e.ini" | grep -q '^gyro_arw_rad_s_rthz = 2.5e-06$' && ok "edited value read" || ko "edited value"
 
+# a second file overrides the keys it names (vpms-noise's snippet over a configuration)
+printf '[imu0]\ngyro_arw_rad_s_rthz = 3e-6\n' > "$tmp/snippet.ini"
+"$B" --print "$tmp/e.ini" "$tmp/snippet.ini" > "$tmp/m.ini" && grep -q '^gyro_arw_rad_s_rthz = 3e-06$' "$tmp/m.ini" \
+    && [ "$(grep -c '^gyro_arw_rad_s_rthz = 2.5e-06$' "$tmp/m.ini")" -eq 1 ] \
+    && ok "--print A B: B's keys override A's, the rest kept" || ko "merge of two files"
+
 # expect FILE LINE PATTERN: --check fails (exit 1) naming FILE:LINE and PATTERN
 expect() {
     out=$("$B" --check "$1" 2>&1); rc=$?

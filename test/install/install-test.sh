@@ -20,7 +20,8 @@ fi
 P=$tmp/dest$tmp/prefix
 for f in include/vpms/vpms.h include/vpms/version.h lib/libvpms.a lib/pkgconfig/vpms.pc \
          bin/vpms-sim bin/vpms-bench bin/vpms-log2csv bin/vpms-can-dbc share/vpms/vpms.dbc \
-         share/vpms/lcm/imu_msg_t.lcm; do
+         share/vpms/lcm/imu_msg_t.lcm share/vpms/python/vpms/imu_msg_t.py share/vpms/python/plot_sim.py \
+         bin/vpms-noise bin/vpms-record bin/vpms-config bin/plot_lcm.py; do
     [ -e "$P/$f" ] || ko "missing $f"
 done
 # DESTDIR staging: the .pc names the final prefix; point pkg-config at the stage.

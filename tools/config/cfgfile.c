@@ -82,6 +82,17 @@ static int handler(void *user, const char *section, const char *name, const char
 
 int cfgfile_read(const char *path, vpms_config_t *cfg, char *err, size_t errlen)
 {
+    vpms_config_t c;
+    vpms_config_default(&c);
+    if (cfgfile_read_over(path, &c, err, errlen) != 0) {
+        return -1;
+    }
+    *cfg = c;
+    return 0;
+}
+
+int cfgfile_read_over(const char *path, vpms_config_t *cfg, char *err, size_t errlen)
+{
     static parse_t p; /* ~1 KB; one reader at a time */
     memset(&p, 0, sizeof p);
     p.f = fopen(path, "r");
@@ -89,7 +100,7 @@ int cfgfile_read(const char *path, vpms_config_t *cfg, char *err, size_t errlen)
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
-    vpms_config_default(&p.cfg);
+    p.cfg = *cfg;
     const int rc = ini_parse_stream(reader, &p, handler, &p);
     fclose(p.f);
     if (rc != 0 || p.err_line != 0) {

@@ -28,6 +28,10 @@
  */
 int cfgfile_read(const char *path, vpms_config_t *cfg, char *err, size_t errlen);
 
+/** As cfgfile_read, but over *cfg as it is (a second file overrides the keys
+ *  it names: e.g. vpms-noise's noise.ini over a full configuration). */
+int cfgfile_read_over(const char *path, vpms_config_t *cfg, char *err, size_t errlen);
+
 /* cfgfile_write: sim/cfgwrite.h */
 #include "sim/cfgwrite.h"
 

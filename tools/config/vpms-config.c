@@ -11,12 +11,12 @@
 #include "sim/cli.h"
 
 static const char *const PROG = "vpms-config";
-static const char *const SYN = "(--write-default FILE | --check FILE | --print FILE)";
+static const char *const SYN = "(--write-default FILE | --check FILE... | --print FILE...)";
 static const char *const PURPOSE = "The vpms configuration file: INI, one key per vpms_config_t field, SI units.";
 static const cli_opt_t OPTS[] = {
     {"--write-default", "FILE", "path or - for stdout", "write every field with its default, unit and range"},
-    {"--check", "FILE", "INI file", "read and validate (line numbers on error)"},
-    {"--print", "FILE", "INI file", "read, validate, write the full configuration to stdout"},
+    {"--check", "FILE", "INI files, later ones override", "read and validate (line numbers on error)"},
+    {"--print", "FILE", "INI files, later ones override", "read, validate, write the full configuration to stdout"},
     {NULL, NULL, NULL, NULL},
 };
 
@@ -33,8 +33,8 @@ int main(int argc, char **argv)
     if (strcmp(op, "--write-default") != 0 && strcmp(op, "--check") != 0 && strcmp(op, "--print") != 0) {
         return cli_unknown(PROG, op);
     }
-    if (argc != 3) {
-        return cli_bad_value(PROG, op, argc > 3 ? argv[3] : NULL, "one FILE");
+    if (argc < 3 || (argc != 3 && strcmp(op, "--write-default") == 0)) {
+        return cli_bad_value(PROG, op, argc > 3 ? argv[3] : NULL, "FILE");
     }
     vpms_config_t cfg;
     if (strcmp(op, "--write-default") == 0) {
@@ -55,13 +55,19 @@ int main(int argc, char **argv)
         return 0;
     }
     char err[512];
-    if (cfgfile_read(argv[2], &cfg, err, sizeof err) != 0) {
-        fprintf(stderr, "%s: %s\n", PROG, err);
-        return 1;
+    vpms_config_default(&cfg);
+    for (int i = 2; i < argc; ++i) {
+        if (argv[i][0] == '-') {
+            return cli_unknown(PROG, argv[i]);
+        }
+        if (cfgfile_read_over(argv[i], &cfg, err, sizeof err) != 0) {
+            fprintf(stderr, "%s: %s\n", PROG, err);
+            return 1;
+        }
     }
     if (strcmp(op, "--print") == 0) {
         return cfgfile_write(stdout, &cfg, argv[2]) == 0 ? 0 : 1;
     }
-    printf("%s: valid\n", argv[2]);
+    printf("%s: valid\n", argv[argc - 1]);
     return 0;
 }

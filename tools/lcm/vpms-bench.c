@@ -505,6 +505,10 @@ int main(int argc, char **argv)
     const int64_t last_tick = duration > 0.0 ? (int64_t)llround(duration * (double)cfg.imu_rate_hz) : INT64_MAX;
     const int tmo = replay != NULL ? -1 : (int)timeout_ms;
     /* wait for the first message (live) */
+    if (replay == NULL && !quiet) {
+        fprintf(stderr, "vpms-bench: waiting for data on %s (up to %.0f s, --start-timeout-s)\n", url,
+                start_timeout_s);
+    }
     const int64_t t_start = vlcm_monotonic_us();
     while (replay == NULL && g_port.messages == 0u && !g_stop) {
         if (lcm_handle_timeout(lcm, 100) < 0 ||
