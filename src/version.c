@@ -15,6 +15,11 @@ uint64_t vpms_abi_tag(void)
     return VPMS_ABI_TAG;
 }
 
+size_t vpms_abi_sizeof(void)
+{
+    return sizeof(vpms_t);
+}
+
 vpms_status_t vpms_init_abi(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
                             const vpms_nav_init_t *init2, uint64_t abi_tag, size_t sys_size)
 {

@@ -14,15 +14,14 @@
 #include "vpms/version.h"
 #include "vpms/vpms.h"
 
-/* The library's sizeof(vpms_t) (default VPMS_QUEUE_LEN 32), from the reserve
- * formula of vpms.h. */
-#define LIB_SYS_BYTES VPMS_SYSTEM_BYTES_OF(32u, VPMS_ATT_HIST)
+/* Room for the library's vpms_t (vpms_abi_sizeof(), checked below). */
+#define LIB_SYS_BYTES (256u * 1024u)
 
 static union {
     double align;
     struct {
         vpms_t sys;                          /* this TU's, smaller */
-        unsigned char guard[LIB_SYS_BYTES];  /* would be overwritten */
+        unsigned char guard[LIB_SYS_BYTES];  /* would be overwritten (24 x 272 B) */
     } s;
     unsigned char lib_sys[LIB_SYS_BYTES];    /* a library-sized object */
 } mem;
@@ -50,22 +49,25 @@ static void test_mismatch_refused(void **state)
     vpms_nav_init_t in;
     vpms_config_default(&cfg);
     nav(&in);
-    assert_true(sizeof(vpms_t) == VPMS_SYSTEM_BYTES_OF(8u, VPMS_ATT_HIST));
-    assert_true(sizeof(vpms_t) < LIB_SYS_BYTES);
+    /* this TU's object is 24 slots of 272 B smaller than the library's */
+    assert_true(vpms_abi_sizeof() <= LIB_SYS_BYTES);
+    assert_true(sizeof(vpms_t) + 272u * 24u == vpms_abi_sizeof());
+    assert_true(vpms_abi_sizeof() == VPMS_SYSTEM_BYTES_OF(32u, VPMS_ATT_HIST));
     memset(&mem, 0xA5, sizeof mem);
     assert_int_equal(vpms_init(&mem.s.sys, &cfg, &in, &in), VPMS_E_ABI);
     assert_int_equal(count_not((const unsigned char *)&mem, sizeof mem, 0xA5), 0);
     assert_string_equal(vpms_status_str(VPMS_E_ABI), "VPMS_E_ABI");
-    /* the tags say why: same version, other queue length (bits 32..42) */
+    /* the tags say why: same version, other queue length (bits 37..47) */
     assert_true(vpms_abi_tag() != VPMS_ABI_TAG);
-    assert_int_equal((vpms_abi_tag() >> 32) & 0x7ffu, 32);
-    assert_int_equal((VPMS_ABI_TAG >> 32) & 0x7ffu, 8);
+    assert_int_equal((vpms_abi_tag() >> 37) & 0x7ffu, 32);
+    assert_int_equal((VPMS_ABI_TAG >> 37) & 0x7ffu, 8);
+    assert_int_equal((vpms_abi_tag() >> 24) & 0x1fffu, VPMS_ATT_HIST);
     assert_int_equal(vpms_abi_tag() >> 48, VPMS_ABI_TAG >> 48);
     assert_string_equal(vpms_version(), VPMS_VERSION);
     /* the right tag with the wrong size, and the reverse: refused too */
     assert_int_equal(vpms_init_abi((vpms_t *)mem.lib_sys, &cfg, &in, &in, vpms_abi_tag(), sizeof(vpms_t)),
                      VPMS_E_ABI);
-    assert_int_equal(vpms_init_abi((vpms_t *)mem.lib_sys, &cfg, &in, &in, VPMS_ABI_TAG, LIB_SYS_BYTES),
+    assert_int_equal(vpms_init_abi((vpms_t *)mem.lib_sys, &cfg, &in, &in, VPMS_ABI_TAG, vpms_abi_sizeof()),
                      VPMS_E_ABI);
     /* the ABI check comes first, before the NULL check */
     assert_int_equal(vpms_init_abi(NULL, NULL, NULL, NULL, VPMS_ABI_TAG, sizeof(vpms_t)), VPMS_E_ABI);
@@ -80,10 +82,11 @@ static void test_library_abi_runs(void **state)
     vpms_config_default(&cfg);
     nav(&in);
     memset(&mem, 0xA5, sizeof mem);
-    assert_int_equal(vpms_init_abi((vpms_t *)mem.lib_sys, &cfg, &in, &in, vpms_abi_tag(), LIB_SYS_BYTES),
-                     VPMS_OK);
-    assert_true(count_not(mem.lib_sys, LIB_SYS_BYTES, 0xA5) > 0);
-    assert_int_equal(vpms_init_abi(NULL, &cfg, &in, &in, vpms_abi_tag(), LIB_SYS_BYTES), VPMS_E_NULL);
+    const size_t n = vpms_abi_sizeof();
+    assert_int_equal(vpms_init_abi((vpms_t *)mem.lib_sys, &cfg, &in, &in, vpms_abi_tag(), n), VPMS_OK);
+    assert_true(count_not(mem.lib_sys, n, 0xA5) > 0);
+    assert_int_equal(count_not(mem.lib_sys + n, LIB_SYS_BYTES - n, 0xA5), 0); /* nothing past it */
+    assert_int_equal(vpms_init_abi(NULL, &cfg, &in, &in, vpms_abi_tag(), n), VPMS_E_NULL);
 }
 
 int main(void)

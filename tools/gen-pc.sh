@@ -8,7 +8,7 @@
 set -eu
 prefix=$1; cc=$2; cppflags=$3
 root=$(cd "$(dirname "$0")/.." && pwd)
-opts="VPMS_QUEUE_LEN VPMS_UD_MAX_N VPMS_UD_MAX_Q VPMS_UD_MAX_M VPMS_DEFAULT_IMU_RATE_HZ"
+opts="VPMS_QUEUE_LEN VPMS_ATT_HIST VPMS_UD_MAX_N VPMS_UD_MAX_Q VPMS_UD_MAX_M VPMS_DEFAULT_IMU_RATE_HZ"
 src=$(printf '#include "vpms/vpms.h"\n'; for o in $opts; do printf 'vpms_opt_%s %s\n' "$o" "$o"; done)
 # shellcheck disable=SC2086
 defs=$(printf '%s\n' "$src" | $cc -E -P -I"$root/include" $cppflags -x c - | sed -n 's/^vpms_opt_\([A-Z0-9_]*\) *\(.*\)$/-D\1=\2/p' | tr -d ' ' | tr '\n' ' ')

@@ -58,8 +58,8 @@ extern "C" {
 
 /** The caller's ABI tag (version.h): the options these headers were compiled with. */
 #define VPMS_ABI_TAG                                                                  \
-    VPMS_ABI_TAG_OF(VPMS_VERSION_MAJOR, VPMS_VERSION_MINOR, VPMS_QUEUE_LEN, VPMS_UD_MAX_N, \
-                    VPMS_UD_MAX_Q, VPMS_UD_MAX_M)
+    VPMS_ABI_TAG_OF(VPMS_VERSION_MAJOR, VPMS_VERSION_MINOR, VPMS_QUEUE_LEN, VPMS_ATT_HIST, \
+                    VPMS_UD_MAX_N, VPMS_UD_MAX_Q, VPMS_UD_MAX_M)
 
 enum { VPMS_IMU1 = 0, VPMS_IMU2 = 1, VPMS_N_IMU = 2 };
 

@@ -46,4 +46,15 @@ if cc -std=c99 "$tmp/app.c" -o "$tmp/app16" $flags -UVPMS_QUEUE_LEN -DVPMS_QUEUE
 else
     ko "app16 did not build"
 fi
+# VPMS_ATT_HIST changes sizeof(vpms_t) too: part of the tag
+# shellcheck disable=SC2086
+if cc -std=c99 "$tmp/app.c" -o "$tmp/apph" $flags -UVPMS_ATT_HIST -DVPMS_ATT_HIST=128; then
+    out=$("$tmp/apph"); rc=$?
+    case "$rc:$out" in
+    3:*VPMS_E_ABI*", 0 guard bytes written"*) ok "app with -DVPMS_ATT_HIST=128: $out" ;;
+    *) ko "app with -DVPMS_ATT_HIST=128 (rc $rc): $out" ;;
+    esac
+else
+    ko "apph did not build"
+fi
 echo "install-test: $pass passed, $fail failed"
