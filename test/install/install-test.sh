@@ -20,7 +20,8 @@ fi
 P=$tmp/dest$tmp/prefix
 for f in include/vpms/vpms.h include/vpms/version.h lib/libvpms.a lib/pkgconfig/vpms.pc \
          bin/vpms-sim bin/vpms-bench bin/vpms-log2csv bin/vpms-can-dbc share/vpms/vpms.dbc \
-         share/vpms/lcm/imu_msg_t.lcm; do
+         share/vpms/lcm/imu_msg_t.lcm share/vpms/python/vpms/imu_msg_t.py share/vpms/python/plot_sim.py \
+         bin/vpms-noise bin/vpms-record bin/vpms-config bin/plot_lcm.py; do
     [ -e "$P/$f" ] || ko "missing $f"
 done
 # DESTDIR staging: the .pc names the final prefix; point pkg-config at the stage.
@@ -44,5 +45,16 @@ if cc -std=c99 "$tmp/app.c" -o "$tmp/app16" $flags -UVPMS_QUEUE_LEN -DVPMS_QUEUE
     esac
 else
     ko "app16 did not build"
+fi
+# VPMS_ATT_HIST changes sizeof(vpms_t) too: part of the tag
+# shellcheck disable=SC2086
+if cc -std=c99 "$tmp/app.c" -o "$tmp/apph" $flags -UVPMS_ATT_HIST -DVPMS_ATT_HIST=128; then
+    out=$("$tmp/apph"); rc=$?
+    case "$rc:$out" in
+    3:*VPMS_E_ABI*", 0 guard bytes written"*) ok "app with -DVPMS_ATT_HIST=128: $out" ;;
+    *) ko "app with -DVPMS_ATT_HIST=128 (rc $rc): $out" ;;
+    esac
+else
+    ko "apph did not build"
 fi
 echo "install-test: $pass passed, $fail failed"
