@@ -231,6 +231,7 @@ static void poly_roots(const double *c, size_t n, cplx *z)
 typedef struct {
     double f, z, sf, sz, dir[3];
     int sigma_ok;
+    int weak;               /* not significant: may only update a slot that exists */
 } cand_t;
 
 /* Weighted batch-means variance of the linear functional w^T e over the
@@ -257,6 +258,15 @@ static double batch_var(const vpms_modal_t *m, const double *w, size_t nk,
         v += e * e;
     }
     return v / (wsum * wsum) * b_eff / (b_eff - 1.0);
+}
+
+static void add_weak(vpms_modal_t *m, double f, double zeta)
+{
+    if (m->n_weak < VPMS_MODES) {
+        m->weak_f[m->n_weak] = f;
+        m->weak_z[m->n_weak] = zeta;
+        m->n_weak++;
+    }
 }
 
 static size_t solve(vpms_modal_t *m, cand_t *cand)
@@ -435,14 +445,10 @@ static size_t solve(vpms_modal_t *m, cand_t *cand)
         c->sigma_ok = var[0] >= 0.0 && var[1] >= 0.0 && isfinite(var[0]) && isfinite(var[1]);
         c->sf = c->sigma_ok ? sqrt(var[0]) : DNAN;
         c->sz = c->sigma_ok ? sqrt(var[1]) : DNAN;
-        if (!c->sigma_ok || !(c->sf < m->cfg.sig_f_rel_max * f)
-            || !(c->sz < m->cfg.sig_z_rel_max * zeta)) {
-            --nc;      /* not a significant mode (or no sigma yet): kept aside for CLOSE */
-            if (m->n_weak < VPMS_MODES) {
-                m->weak_f[m->n_weak] = f;
-                m->weak_z[m->n_weak] = zeta;
-                m->n_weak++;
-            }
+        c->weak = !(c->sf < m->cfg.sig_f_rel_max * f) || !(c->sz < m->cfg.sig_z_rel_max * zeta);
+        if (!c->sigma_ok) {
+            --nc;      /* no sigma (yet): kept aside for CLOSE */
+            add_weak(m, f, zeta);
             continue;
         }
         /* direction from the residues of the pair at basis b (Re) and b+1 (Im) */
@@ -500,7 +506,8 @@ static void slot_update(vpms_modal_t *m, int s, const cand_t *c, double t, doubl
         slot_clear(m, s);
         m->t_start[s] = t;
     }
-    o->flags = VPMS_MODAL_F_VALID | (c->sigma_ok ? 0u : VPMS_MODAL_F_SIGMA_BAD);
+    o->flags = VPMS_MODAL_F_VALID | (c->sigma_ok ? 0u : VPMS_MODAL_F_SIGMA_BAD)
+             | (c->weak ? VPMS_MODAL_F_WEAK : 0u);
     o->freq_hz = c->f;
     o->damping = c->z;
     o->freq_sigma_hz = c->sf;
@@ -598,6 +605,10 @@ static void track(vpms_modal_t *m, cand_t *cand, size_t nc)
     }
     for (size_t c = 0; c < nc; ++c) {
         if (used[c]) {
+            continue;
+        }
+        if (cand[c].weak) {           /* never opens a slot; kept aside for CLOSE */
+            add_weak(m, cand[c].f, cand[c].z);
             continue;
         }
         for (int s = 0; s < VPMS_MODES; ++s) {

@@ -152,7 +152,7 @@ static void test_turbulence_accuracy(void **state)
         assert_true(o->freq_sigma_hz > 0.0 && o->damping_sigma > 0.0);
         assert_true(fabs(res.f_norm[i]) < 3.0 && fabs(res.z_norm[i]) < 3.0);
         assert_true(res.dir_dot[i] > 0.99);
-        assert_false(o->flags & (VPMS_MODAL_F_CLOSE | VPMS_MODAL_F_SIGMA_BAD
+        assert_false(o->flags & (VPMS_MODAL_F_CLOSE | VPMS_MODAL_F_SIGMA_BAD | VPMS_MODAL_F_WEAK
                                  | VPMS_MODAL_F_WARN_LOW | VPMS_MODAL_F_WARN_TREND));
     }
     /* sorted by frequency */

@@ -31,7 +31,8 @@
  *     Poles in [band_lo_hz, band_hi_hz] with 0 < zeta < zeta_max and
  *     significant (sigma of f and zeta small against f and zeta, see 4.)
  *     are modes; the others model the spectrum's shape (p exceeds twice
- *     the number of true modes).
+ *     the number of true modes). An insignificant pole may update a slot
+ *     it matches (flag WEAK) but never opens one.
  *  4. Sigma by first-order propagation with batch means: the record is
  *     cut into blocks (initially block_s long; when VPMS_MODAL_BLOCKS are
  *     full, neighbours merge and the length doubles; with forgetting, old
@@ -122,6 +123,8 @@ extern "C" {
 #define VPMS_MODAL_F_WARN_LOW  0x04u  /**< damping significantly below warn_damping */
 #define VPMS_MODAL_F_WARN_TREND 0x08u /**< damping trend crosses warn_damping within the horizon */
 #define VPMS_MODAL_F_SIGMA_BAD 0x10u  /**< sigma could not be computed (reported as NaN) */
+#define VPMS_MODAL_F_WEAK      0x20u  /**< this solve's pole for the slot is not significant
+                                           (sigma large against f or zeta): kept, uncertain */
 
 /** Configuration (all fields checked by vpms_modal_init()). */
 typedef struct {
