@@ -153,8 +153,11 @@ void sys_epoch_capture(struct vpms_sys *s, uint64_t k, int64_t t_us)
     vpms_m3_copy(CM3(s->a_m1_at_ns), ep->a_m1_at_ns);
     ep->have_ns = s->have_ns;
     ep->ns_fresh = s->ns_fresh;
-    if (sys_ns_usable(s, &s->ns, s->have_ns, t_us)) {
+    ep->ns_ok = sys_ns_usable(s, &s->ns, s->have_ns, t_us);
+    if (ep->ns_ok) {
         s->ns_fresh = 0; /* the epoch takes this NS sample's attitude */
+        sys_ns_carried(s, t_us, ep->r_n, ep->a_ns);
+        ep->carry_var = s->carry_var;
     }
     sys_ds_for_epoch(s, t_us);
     ep->status = VPMS_OK;
@@ -187,18 +190,17 @@ static void epoch_time_update(struct vpms_sys *s)
 static void epoch_aiding(struct vpms_sys *s)
 {
     sys_epoch_t *ep = &s->ep;
-    if (!sys_ns_usable(s, &ep->ns, ep->have_ns, ep->t_us)) {
+    if (!ep->ns_ok) {
         ep->health[VPMS_SENSOR_NS].missing++;
         if (ep->have_ds) {
             ep->health[VPMS_SENSOR_DS].rejected_gate++; /* nothing to compare it with */
         }
         return;
     }
-    double r_n[3], a_ns[3][3], r_k1c[3];
-    sys_ns_at(&ep->ns, ep->ns_rate_ecef, ep->t_us, r_n, a_ns);
+    double r_k1c[3];
     sys_aid_ns_attitude(s, &ep->status);
-    sys_aid_ns_position(s, r_n, CM3(a_ns), r_k1c, &ep->status);
-    sys_aid_ds(s, r_n, CM3(a_ns), r_k1c, &ep->status);
+    sys_aid_ns_position(s, ep->r_n, CM3(ep->a_ns), r_k1c, &ep->status);
+    sys_aid_ds(s, ep->r_n, CM3(ep->a_ns), r_k1c, &ep->status);
 }
 
 void sys_epoch_run(struct vpms_sys *s)

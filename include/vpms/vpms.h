@@ -26,11 +26,13 @@
 #ifndef VPMS_VPMS_H
 #define VPMS_VPMS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "vpms/status.h"
 #include "vpms/states.h"
 #include "vpms/opt.h"
+#include "vpms/version.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -43,6 +45,21 @@ extern "C" {
 #if VPMS_QUEUE_LEN < 4 || VPMS_QUEUE_LEN > 1024
 #error "VPMS_QUEUE_LEN must be in 4..1024"
 #endif
+
+/** Ticks of IMU1 attitude history kept to carry the NS attitude from an NS
+ *  sample's time stamp (ns.attitude_carry_imu1): NS latency up to
+ *  VPMS_ATT_HIST - 1 ticks is carried exactly (older stamps use the oldest). */
+#ifndef VPMS_ATT_HIST
+#define VPMS_ATT_HIST 64
+#endif
+#if VPMS_ATT_HIST < 2 || VPMS_ATT_HIST > 4096
+#error "VPMS_ATT_HIST must be in 2..4096"
+#endif
+
+/** The caller's ABI tag (version.h): the options these headers were compiled with. */
+#define VPMS_ABI_TAG                                                                  \
+    VPMS_ABI_TAG_OF(VPMS_VERSION_MAJOR, VPMS_VERSION_MINOR, VPMS_QUEUE_LEN, VPMS_UD_MAX_N, \
+                    VPMS_UD_MAX_Q, VPMS_UD_MAX_M)
 
 enum { VPMS_IMU1 = 0, VPMS_IMU2 = 1, VPMS_N_IMU = 2 };
 
@@ -144,6 +161,24 @@ typedef struct {
      *  paper: parked, IMU1's heading is unobservable from positions, and eq. 8.2
      *  projects the 8.5 m wing vector with it. 0 disables the measurement. */
     double attitude_sigma_rad;
+    /** How the NS attitude is carried between NS samples (and from an NS
+     *  sample's time stamp to the tick it is used at):
+     *  0 = with the NS's own mean rate over its last interval (exact for a
+     *      still fuselage; wrong by the aliased rotation when the fuselage
+     *      rotates above the NS attitude rate's Nyquist);
+     *  1 = with IMU1's attitude increment since the stamp (exact where IMU1 is
+     *      rigid with the NS; the NS-IMU1 flex since the stamp enters);
+     *  2 = both, blended on SO(3) with weights from how well each predicted
+     *      the next NS sample (running mean squares of both prediction
+     *      residuals, inverse-variance weights); the blend's residual variance
+     *      times the lever arm also enters the position measurements' L1.
+     *  Modes 1, 2 need use_imu1 (without IMU1: 0). Default 2. */
+    int attitude_carry;
+    /** Fixed 1-sigma (rad, per axis) of the carried NS attitude in the position
+     *  measurements, times the lever arm (R_K1, R_K1 + R_K2), added to their
+     *  L1 as sigma^2 [rho x][rho x]^T (besides mode 2's measured part).
+     *  0 = none (default). */
+    double att_lever_sigma_rad;
 } vpms_ns_spec_t;
 
 /** Initial navigation uncertainty of each IMU (eqs. 7.7, 7.8). */
@@ -246,6 +281,17 @@ typedef struct {
     double vel_sigma_mps[3];
     double acc_sigma_mps2[3];
     double dispvel_cov[6][6];    /**< covariance of (disp, vel), body1 */
+    /* Beyond the paper (issue 12): the motion of the tip as seen from the
+     * airframe, i.e. the derivatives of disp_body1_m in IMU1's rotating axes
+     * (w1 = IMU1's rate relative to ECS, body1; w1' its backward difference
+     * over one tick): vel_rel = vel_body1 - w1 x disp,
+     * acc_rel = acc_body1 - w1' x disp - 2 w1 x vel_body1 + w1 x (w1 x disp).
+     * Eq. 8.2's vel/acc are ECS derivatives seen in IMU1 axes; they differ
+     * from these whenever the fuselage rotates (vibration, a turn). */
+    double vel_rel_body1_mps[3];
+    double acc_rel_body1_mps2[3];
+    double vel_rel_sigma_mps[3];  /**< vel_sigma with the gyro white noise x |disp| */
+    double acc_rel_sigma_mps2[3]; /**< acc_sigma with the differenced gyro noise x |disp| */
     vpms_filter_report_t filter[VPMS_N_IMU];
     vpms_sensor_health_t health[VPMS_N_SENSORS];
     vpms_sched_health_t sched;
@@ -255,10 +301,12 @@ typedef struct {
 
 /** Bytes vpms_t reserves for the private system state: the filters, the
  *  mechanisations, the epoch hand-off and scratch (~47 KiB) plus the sample
- *  queues (272 B per slot).
+ *  queues (272 B per slot) and IMU1's attitude history (72 B per tick,
+ *  VPMS_ATT_HIST).
  *  src/sys_init.c checks at compile time that the private state fits and that the
  *  reserve is not more than 4 KiB too large. */
-#define VPMS_SYSTEM_BYTES (48640u + 272u * (unsigned)VPMS_QUEUE_LEN)
+#define VPMS_SYSTEM_BYTES_OF(qlen, hist) (48640u + 272u * (unsigned)(qlen) + 72u * (unsigned)(hist))
+#define VPMS_SYSTEM_BYTES VPMS_SYSTEM_BYTES_OF(VPMS_QUEUE_LEN, VPMS_ATT_HIST)
 
 /** Opaque, caller-allocated system state (FreeRTOS StaticTask_t style). */
 typedef struct {
@@ -270,15 +318,32 @@ typedef struct {
 } vpms_t;
 
 /**
- * Initialise the system. Validates cfg and both initial states first and
+ * Initialise the system (through the macro below: first the ABI check,
+ * VPMS_E_ABI). Validates cfg and both initial states first and
  * writes nothing on failure (init1 may be NULL when cfg->use_imu1 is 0).
  * @return VPMS_OK; VPMS_E_NULL; VPMS_E_CONFIG (vpms_config_validate fails);
  *         VPMS_E_NONFINITE (NaN/Inf in an initial state); VPMS_E_RANGE (an
  *         initial attitude that is not a proper rotation, or a position
  *         outside the gravity model's domain).
  */
-vpms_status_t vpms_init(vpms_t *sys, const vpms_config_t *cfg,
-                        const vpms_nav_init_t *init1, const vpms_nav_init_t *init2);
+vpms_status_t(vpms_init)(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
+                         const vpms_nav_init_t *init2);
+
+/**
+ * vpms_init with the caller's ABI check (what the vpms_init macro calls):
+ * abi_tag and sys_size must be the library's VPMS_ABI_TAG and sizeof(vpms_t).
+ * Checked first, before any pointer is looked at.
+ * @return VPMS_E_ABI on a mismatch (nothing written, not even inside *sys);
+ *         else as vpms_init.
+ */
+vpms_status_t vpms_init_abi(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_init_t *init1,
+                            const vpms_nav_init_t *init2, uint64_t abi_tag, size_t sys_size);
+
+/** vpms_init as called by applications: checked against the options this
+ *  translation unit was compiled with (version.h). Call (vpms_init)(...) to
+ *  bypass the check (not recommended). */
+#define vpms_init(sys, cfg, init1, init2) \
+    vpms_init_abi((sys), (cfg), (init1), (init2), VPMS_ABI_TAG, sizeof(vpms_t))
 
 /**
  * Queue a sample. Samples of one sensor must come in increasing time order.

@@ -50,6 +50,9 @@ typedef struct {
 
 typedef struct {
     double disp_rms_m[3], dyn_disp_rms_m[3], vel_rms_mps[3], acc_rms_mps2[3];
+    double vel_rel_rms_mps[3], acc_rel_rms_mps2[3]; /**< airframe-relative outputs' errors */
+    double vel_rel_gap_rms_mps[3]; /**< truth: RMS of eq. 8.2's velocity minus the
+                                        airframe-relative one (how much they differ) */
     double disp_sigma_m[3];      /**< mean filter 1-sigma of disp over the window */
     double vel_sigma_mps[3];
     double ds_floor_m[3];        /**< mean |DS systematic| in IMU1 axes */
@@ -67,6 +70,7 @@ typedef struct {
     uint32_t step_errors;        /**< vpms_run_tick calls that did not return OK */
     vpms_status_t first_error;   /**< first non-OK status (VPMS_OK if none) */
     vpms_sensor_health_t health[VPMS_N_SENSORS]; /**< run 0, at the end */
+    vpms_config_t config0;       /**< the configuration of run 0 (echoed in summary.json) */
 } sim_run_result_t;
 
 /** NEES e^T P^-1 e of a 6-vector with a 6x6 symmetric positive definite P
