@@ -14,3 +14,9 @@ modal-plot: $(BUILD)/vpms-modal-mc
 	@mkdir -p $(BUILD)/modal
 	$(BUILD)/vpms-modal-mc 20 $(BUILD)/modal
 	$(PYTHON) tools/plot_modal.py $(BUILD)/modal
+
+# The modal table for the flight preset: the tracker on the library's own
+# dynamic displacement output and on the truth's (the lead may add it to demo).
+.PHONY: modal-demo
+modal-demo: $(BUILD)/vpms-modal-flight
+	$(BUILD)/vpms-modal-flight 1 300
