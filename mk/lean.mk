@@ -17,3 +17,25 @@ $(PEER_EIGEN): tools/bench/peer_eigen/bench_eigen_block.cpp tools/bench/peer_eig
 
 BENCH_EXTRA += $(PEER_EIGEN)
 bench: $(PEER_EIGEN)
+
+# Cortex-M7 figures of the same cycle (tools/bench/m7cycle): a bare-metal image
+# for QEMU mps2-an500 (UD cycle + the Eigen peer, arm-none-eabi-g++, no heap),
+# instructions counted with QEMU -icount through SysTick. Keys m7_ud_cycle_instr_*,
+# m7_eigen_block_cycle_instr_*, m7_ud_over_eigen_block_*, per-part m7_ud_*_instr_*.
+#   make bench-m7cycle   just these figures
+M7CYCLE_ELF  := $(BUILD)/m7cycle/m7cycle.elf
+M7CYCLE      := $(BUILD)/bench/m7cycle
+M7CYCLE_DEPS := $(wildcard tools/bench/m7cycle/*.c tools/bench/m7cycle/*.cpp tools/bench/m7cycle/*.h) \
+                tools/bench/m7cycle/link.ld tools/bench/m7cycle/build.sh \
+                tools/bench/peer_eigen/eigen_block.hpp tools/sim/rng.c test/support/ud_problem.c
+$(M7CYCLE_ELF): $(M7CYCLE_DEPS) $(XBUILD)/libvpms.a $(HDRS)
+	sh tools/bench/m7cycle/build.sh $(BUILD)
+$(M7CYCLE): $(M7CYCLE_ELF) tools/bench/m7cycle/m7cycle.sh
+	@mkdir -p $(@D)
+	printf '#!/bin/sh\nexec sh "%s/tools/bench/m7cycle/m7cycle.sh" "%s" "$$@"\n' "$(CURDIR)" "$(abspath $(M7CYCLE_ELF))" > $@
+	chmod +x $@
+BENCH_EXTRA += $(M7CYCLE)
+bench: $(M7CYCLE)
+.PHONY: bench-m7cycle
+bench-m7cycle: $(M7CYCLE)
+	@$(M7CYCLE) --report
