@@ -804,18 +804,22 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
         const double f1 = h[j + 1u] + ((b0 + b1) + h[j] * c1[j]);
         const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
         const bcol_t q = bierman_col(&c1[j + 1u], f1, &alpha, &inv_alpha);
-        for (i = 0; i + 2u <= j; i += 2u) {
-            const double k0 = k[i], k1 = k[i + 1u];
-            const double u0 = c0[i], u1 = c0[i + 1u];
-            const double w0 = c1[i], w1 = c1[i + 1u];
-            c0[i] = u0 + p.lambda * k0;
-            c0[i + 1u] = u1 + p.lambda * k1;
+        /* one pointer per array, immediate offsets (the M7 has no indexed VLDR) */
+        double *pk = k, *pu = c0, *pw = c1;
+        const double *const pend = k + (j & ~(size_t)1u);
+        for (; pk != pend; pk += 2, pu += 2, pw += 2) {
+            const double k0 = pk[0], k1 = pk[1];
+            const double u0 = pu[0], u1 = pu[1];
+            const double w0 = pw[0], w1 = pw[1];
+            pu[0] = u0 + p.lambda * k0;
+            pu[1] = u1 + p.lambda * k1;
             const double m0 = k0 + u0 * p.v, m1 = k1 + u1 * p.v; /* k after column j */
-            c1[i] = w0 + q.lambda * m0;
-            c1[i + 1u] = w1 + q.lambda * m1;
-            k[i] = m0 + w0 * q.v;
-            k[i + 1u] = m1 + w1 * q.v;
+            pw[0] = w0 + q.lambda * m0;
+            pw[1] = w1 + q.lambda * m1;
+            pk[0] = m0 + w0 * q.v;
+            pk[1] = m1 + w1 * q.v;
         }
+        i = j & ~(size_t)1u;
         if (i < j) {
             const double k0 = k[i], u0 = c0[i], w0 = c1[i];
             c0[i] = u0 + p.lambda * k0;
