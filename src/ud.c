@@ -515,6 +515,28 @@ static void tstep_col9(const tcol_t *t, const double *restrict A, const double *
     col[7] = s7;
     col[8] = s8;
 }
+
+/* W(:, k) = A(:, k) + A(:, 0..k-1) Ua(0..k-1, k) for nx = 9: the nine rows at once. */
+static void wcol9(const double *restrict A, const double *restrict colk, size_t k,
+                  double *restrict w, size_t len)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0;
+    double s5 = 0.0, s6 = 0.0, s7 = 0.0, s8 = 0.0;
+    for (size_t l = 0; l < k; ++l) {
+        const double z = colk[l];
+        ACC9(&A[l], 9u, z);
+    }
+    const double *ak = &A[k];
+    w[k] = ak[0] + s0;
+    w[len + k] = ak[9] + s1;
+    w[2u * len + k] = ak[18] + s2;
+    w[3u * len + k] = ak[27] + s3;
+    w[4u * len + k] = ak[36] + s4;
+    w[5u * len + k] = ak[45] + s5;
+    w[6u * len + k] = ak[54] + s6;
+    w[7u * len + k] = ak[63] + s7;
+    w[8u * len + k] = ak[72] + s8;
+}
 #undef ACC9
 
 static double tstep_row1(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
@@ -561,12 +583,19 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
     for (size_t i = 0; i < nx; ++i) {
         const double *ai = &A[i * nx];
         double *wi = &w[i * len];
-        for (size_t k = 0; k < nx; ++k) {
-            const double *colk = &ud[VPMS_UD_IDX(0u, k)];
-            wi[k] = ai[k] + dot(ai, colk, k);
+        if (nx != 9u) {
+            for (size_t k = 0; k < nx; ++k) {
+                const double *colk = &ud[VPMS_UD_IDX(0u, k)];
+                wi[k] = ai[k] + dot(ai, colk, k);
+            }
         }
         for (size_t p = 0; p < q; ++p) {
             wi[nx + p] = m->gamma_a[i * q + p];
+        }
+    }
+    if (nx == 9u) {
+        for (size_t k = 0; k < nx; ++k) {
+            wcol9(A, &ud[VPMS_UD_IDX(0u, k)], k, w, len);
         }
     }
     for (size_t k = 0; k < nx; ++k) {
@@ -611,6 +640,17 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
     /* T-step, 3: MWGS of the dynamic rows gives U'a, D'a. */
     mwgs(ud, nx, w, len, wt, c);
 
+    /* S-step, rows: U(k, j) *= e_k for every Markov state k and j > k. Nothing
+     * before state k's step touches row k right of the diagonal, so all the
+     * row scalings can go first, column by column (contiguous). */
+    for (size_t j = nx + 1u; j < n; ++j) {
+        double *colj = &ud[VPMS_UD_IDX(nx, j)];
+        const size_t cnt = ((j < m_end) ? j : m_end) - nx;
+        for (size_t t = 0; t < cnt; ++t) {
+            colj[t] *= m->markov_phi[t];
+        }
+    }
+
     /* S-step: Markov states one at a time. */
     for (size_t k = nx; k < m_end; ++k) {
         const size_t mk = k - nx;
@@ -635,12 +675,6 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
             colk[i] *= scale;
         }
         colk[k] = dn;
-        /* Row k right of the diagonal: U(k, j) for j > k. */
-        size_t idx = VPMS_UD_IDX(k, k + 1u);
-        for (size_t j = k + 1u; j < n; ++j) {
-            ud[idx] *= e;
-            idx += j + 1u;
-        }
         rank_one(ud, k, tmp, weight);
     }
 }
