@@ -62,6 +62,16 @@ void udp_imu1(ud_problem_t *p, rng_t *r)
     udp_structured(p, r, 9, 6, 6, 24, 21, 6);
 }
 
+void udp_bench_shape(ud_problem_t *p, rng_t *r, int shape)
+{
+    rng_seed(r, 2024u + (uint64_t)shape);
+    if (shape == 0) {
+        udp_imu2(p, r);
+    } else {
+        udp_imu1(p, r);
+    }
+}
+
 void udp_dense(ud_problem_t *p, rng_t *r, size_t n, size_t q)
 {
     udp_structured(p, r, n, 0, 0, 0, 0, q);

@@ -40,6 +40,13 @@ void udp_imu2(ud_problem_t *p, rng_t *r);
 /** IMU1 shape (n = 39): nx 9, nm 6 (all couple), nb 24 (21 couple), q 6. */
 void udp_imu1(ud_problem_t *p, rng_t *r);
 
+/**
+ * The bench problems (bench_ud, the Eigen peer, the M7 image): seeds r with
+ * 2024 + shape and draws the IMU2 (shape 0) or IMU1 (shape 1) model; the
+ * caller then draws H, R and the innovations from r in that order.
+ */
+void udp_bench_shape(ud_problem_t *p, rng_t *r, int shape);
+
 /** Random fully dense model: nx = n, Phi = 0.97 I + 0.03 N(0,1)/sqrt(n), q inputs. */
 void udp_dense(ud_problem_t *p, rng_t *r, size_t n, size_t q);
 

@@ -42,12 +42,7 @@ static void setup(int bench_case)
     const int shape = bench_case / KIND_COUNT; /* 0: n = 51, 1: n = 39 */
     kind_cur = bench_case % KIND_COUNT;
     rng_t r;
-    rng_seed(&r, 2024u + (uint64_t)shape);
-    if (shape == 0) {
-        udp_imu2(&prob, &r);
-    } else {
-        udp_imu1(&prob, &r);
-    }
+    udp_bench_shape(&prob, &r, shape);
     n_cur = udp_n(&prob.m);
     udp_expand(&prob.m, phi, gam, q1f);
     for (int s = 0; s < NMEAS; ++s) {

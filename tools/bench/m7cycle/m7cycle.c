@@ -67,12 +67,7 @@ static void ud_cycle(void)
 static int setup(int shape)
 {
     rng_t g;
-    rng_seed(&g, 2024u + (uint64_t)shape);
-    if (shape == 0) {
-        udp_imu2(&prob, &g);
-    } else {
-        udp_imu1(&prob, &g);
-    }
+    udp_bench_shape(&prob, &g, shape);
     n_cur = udp_n(&prob.m);
     for (int s = 0; s < NMEAS; ++s) {
         for (size_t i = 0; i < n_cur; ++i) {

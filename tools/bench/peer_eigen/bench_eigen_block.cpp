@@ -52,12 +52,7 @@ template <class KF>
 void setup_kf(KF &kf, int shape, double *h_rows /* NMEAS x n or NULL */)
 {
     rng_t r;
-    rng_seed(&r, 2024u + (uint64_t)shape);
-    if (shape == 0) {
-        udp_imu2(&prob, &r);
-    } else {
-        udp_imu1(&prob, &r);
-    }
+    udp_bench_shape(&prob, &r, shape);
     const int n = (int)udp_n(&prob.m);
     kf.load(prob);
     for (int s = 0; s < NMEAS; ++s) {
