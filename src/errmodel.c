@@ -546,24 +546,25 @@ typedef struct {
 /* out = (Fxx T) B: 354 multiply-adds. out must not alias b. */
 static void y_times(const em_y_t *y, const em_psi_t *b, em_psi_t *out)
 {
+    const double ut = y->ut, ut2 = 2.0 * y->ut, t = y->t;
+    const double f0 = y->ft[0], f1 = y->ft[1], f2 = y->ft[2];
+    const double(*g)[3] = y->ggt;
     for (int c = 0; c < NXC; ++c) {
         const double t0 = b->a[0][c], t1 = b->a[1][c], t2 = b->a[2][c];
-        const double u0 = b->a[3][c], u1 = b->a[4][c];
-        const double *rc[3] = { &b->a[6][c], &b->a[7][c], &b->a[8][c] };
+        const double u0 = b->a[3][c], u1 = b->a[4][c], u2 = b->a[5][c];
+        const double r0 = b->a[6][c], r1 = b->a[7][c], r2 = b->a[8][c];
         /* theta' = -u x theta: (u0 T theta_y, -u0 T theta_x, 0) */
-        out->a[0][c] = y->ut * t1;
-        out->a[1][c] = -y->ut * t0;
+        out->a[0][c] = ut * t1;
+        out->a[1][c] = -ut * t0;
         out->a[2][c] = 0.0;
         /* dU' = [f x] theta - 2 u x dU + Gg dR */
-        out->a[3][c] = y->ft[1] * t2 - y->ft[2] * t1 + 2.0 * y->ut * u1;
-        out->a[4][c] = y->ft[2] * t0 - y->ft[0] * t2 - 2.0 * y->ut * u0;
-        out->a[5][c] = y->ft[0] * t1 - y->ft[1] * t0;
-        for (int r = 0; r < 3; ++r) {
-            out->a[3 + r][c] += y->ggt[r][0] * *rc[0] + y->ggt[r][1] * *rc[1]
-                                + y->ggt[r][2] * *rc[2];
-            /* dR' = dU */
-            out->a[6 + r][c] = y->t * b->a[3 + r][c];
-        }
+        out->a[3][c] = (f1 * t2 - f2 * t1 + ut2 * u1) + (g[0][0] * r0 + g[0][1] * r1 + g[0][2] * r2);
+        out->a[4][c] = (f2 * t0 - f0 * t2 - ut2 * u0) + (g[1][0] * r0 + g[1][1] * r1 + g[1][2] * r2);
+        out->a[5][c] = (f0 * t1 - f1 * t0) + (g[2][0] * r0 + g[2][1] * r1 + g[2][2] * r2);
+        /* dR' = dU */
+        out->a[6][c] = t * u0;
+        out->a[7][c] = t * u1;
+        out->a[8][c] = t * u2;
     }
     /* -A gyro Markov, +A accel Markov: the Markov rows of B are diagonal. */
     for (int r = 0; r < 3; ++r) {
@@ -631,9 +632,12 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
         const double s = 1.0 / (double)(j + 1);
         y_times(&y, &psi, &tmp);
         for (int r = 0; r < VPMS_EM_NA; ++r) {
+            /* E + s tmp: off the diagonal 0 + s t (the + 0.0 keeps the sign of
+             * zero that 0.0 + s t gives), one pass, no test per element */
             for (int c = 0; c < NXC; ++c) {
-                psi.a[r][c] = ((r == c) ? 1.0 : 0.0) + s * tmp.a[r][c];
+                psi.a[r][c] = s * tmp.a[r][c] + 0.0;
             }
+            psi.a[r][r] = 1.0 + s * tmp.a[r][r];
         }
         for (int k = 0; k < VPMS_EM_NMC; ++k) {
             psi.m[k] = 1.0 + s * tmp.m[k];
@@ -653,14 +657,21 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
 
     /* Phi_ab = T Psi_a Fxb: Fxb has gyro constants in the theta rows and accel
      * constants in the dU rows only. Gamma_a = T Psi_a Gx. */
+    int gcol[12], acol[9];
+    for (int k = 0; k < 12; ++k) {
+        gcol[k] = gyro_col(k);
+    }
+    for (int k = 0; k < 9; ++k) {
+        acol[k] = acc_col(k);
+    }
     for (int r = 0; r < VPMS_EM_NA; ++r) {
         const double *pr = psi.a[r];
         for (int k = 0; k < 12; ++k) {
-            out->phi_ab[r][gyro_col(k)] =
+            out->phi_ab[r][gcol[k]] =
                 t_s * (pr[0] * b.fg[0][k] + pr[1] * b.fg[1][k] + pr[2] * b.fg[2][k]);
         }
         for (int k = 0; k < 9; ++k) {
-            out->phi_ab[r][acc_col(k)] =
+            out->phi_ab[r][acol[k]] =
                 t_s * (pr[3] * b.fa[0][k] + pr[4] * b.fa[1][k] + pr[5] * b.fa[2][k]);
         }
         for (int c = 0; c < 3; ++c) {
