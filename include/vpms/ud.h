@@ -77,22 +77,25 @@
  * 3 scalars) 22407 multiply-adds. A dense Thornton update at n = 51 is ~0.26 M.
  * IMU1 filter (n = 39; nx = 9, nm = 6 all coupling, nb = 24, nbc = 21, q = 6):
  * time update 8575, scalar 2223, cycle 15244.
- * Measured (x86-64, gcc -O2, callgrind, make bench): 109.4 k instructions per
- * cycle at n = 51 (4.9 per multiply-add; 169.4 k before issue 11), 77.9 k at
- * n = 39; 0.41x the efficient conventional filter, 0.013x the naive dense one
- * and 0.97x a block-sparse Eigen 3 filter doing the same work with SSE2
- * (tools/bench/peer_eigen; key ud_over_eigen_block_n51).
+ * Measured (make bench): x86-64, gcc -O2, callgrind: 94.5 k instructions per
+ * cycle at n = 51 (4.2 per multiply-add; 169.4 k before issue 11), 65.7 k at
+ * n = 39; 0.35x the efficient conventional filter, 0.012x the naive dense one
+ * and 0.84x a block-sparse Eigen 3 filter doing the same work with SSE2
+ * (tools/bench/peer_eigen). Cortex-M7 (tools/bench/m7cycle, QEMU -icount):
+ * 101.1 k (142.8 k before), 0.56x the same Eigen filter built for the M7.
  *
  * ## How the inner loops are written (issue 11)
  * Plain C arithmetic only, in a fixed order, so that the host and the M7 give
  * bit-identical results (no FMA contraction, no reassociation):
- * - Bierman: one pass over the columns; f_j = (U^T h)_j comes from the old
- *   column j just before that column is updated; one division per column
- *   (1 / alpha_j, reused as 1 / alpha_{j-1} for the next); columns with
- *   f_j = 0 (h zero up to j) are skipped.
- * - T-step: the nine navigation rows of A Uay + B Uy at once (one load of the
- *   column per nine multiply-adds, nine accumulators), three rows at a time
- *   for other nx; Agee-Turner with one division per column, zero a_j skipped.
+ * - Bierman: one pass over the columns, two at a time: f_j, f_{j+1} = (U^T h)
+ *   from the old columns in one sweep, then both columns' updates and the
+ *   gain accumulation in one sweep; one division per column (1 / alpha_j,
+ *   reused as 1 / alpha_{j-1} for the next); a column with f_j = 0 changes
+ *   nothing.
+ * - T-step: for nx = 9 the nine navigation rows of A Ua and of A Uay + B Uy in
+ *   nine accumulators (one load of the column per nine multiply-adds), three
+ *   rows at a time for other nx; the Markov row scalings first, column-wise;
+ *   Agee-Turner with one division per column, zero a_j skipped.
  * - Dot products keep four partial sums, element-wise loops run in pairs or
  *   fours: gcc's SLP vectoriser packs them on the host (same operations, same
  *   order), the M7 runs them as scalars.
