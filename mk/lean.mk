@@ -20,8 +20,9 @@ bench: $(PEER_EIGEN)
 
 # Cortex-M7 figures of the same cycle (tools/bench/m7cycle): a bare-metal image
 # for QEMU mps2-an500 (UD cycle + the Eigen peer, arm-none-eabi-g++, no heap),
-# instructions counted with QEMU -icount through SysTick. Keys m7_ud_cycle_instr_*,
-# m7_eigen_block_cycle_instr_*, m7_ud_over_eigen_block_*, per-part m7_ud_*_instr_*.
+# instructions counted with QEMU -icount through SysTick. Keys m7icount_ud_cycle_instr_*,
+# m7icount_eigen_block_cycle_instr_*, m7icount_ud_over_eigen_block_*, per-part m7icount_ud_*_instr_*
+# (prefix m7icount_: tools/target/bench-m7.sh reports m7_ud_cycle_instr_* from its TCG plugin).
 #   make bench-m7cycle   just these figures
 M7CYCLE_ELF  := $(BUILD)/m7cycle/m7cycle.elf
 M7CYCLE      := $(BUILD)/bench/m7cycle
