@@ -25,6 +25,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "sim/cfgwrite.h"
 #include "sim/cli.h"
 #include "sim/run.h"
 #include "can/can_sim.h"
@@ -33,28 +34,40 @@
 #include "lcm/lcm_stream.h"
 #endif
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: vpms-sim [--scenario paper|tactical] [--seed S] [--duration T]\n"
-            "                [--runs N] [--correction closed|open] [--out DIR]\n"
-            "                [--hp-corner HZ] [--sched step|split] [--quiet]\n"
-            "                [--lcm URL [--speed X] [--no-truth]]\n"
-            "                [--can IFACE]\n"
-            "  motion beyond the parked aircraft (issue 12; on top of the scenario):\n"
-            "                [--fus-sine F:RX,RY,RZ[:LX,LY,LZ]]  rigid fuselage sinusoid (NS, IMU1,\n"
-            "                     IMU2 together), Hz, deg, mm; up to 4\n"
-            "                [--fus-bb RX,RY,RZ[:LX,LY,LZ]]  broadband fuselage RMS, deg, mm\n"
-            "                [--fus-band LO:HI]  its band, Hz (default 0.5:30)\n"
-            "                [--flex F:RX,RY,RZ]  extra IMU1 flex relative to the NS, Hz, deg\n"
-            "                [--ns-rate HZ] [--ns-pos-rate HZ] [--ns-latency-ms MS]\n"
-            "                [--ns-jitter-us US]  NS sample (attitude) rate, position fix\n"
-            "                     rate, delivery latency, time-stamp error sigma\n"
-            "                [--ns-carry ns|imu1|blend|mount] [--att-lever RAD]  filter: NS attitude carried\n"
-            "                     by its own rate or by IMU1; its sigma times the lever arms\n"
-            "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
-}
-
+static const char *const PROG = "vpms-sim";
+static const char *const SYN = "[options]  (defaults: paper, seed 1, 300 s, 1 run, closed, out/)";
+static const char *const PURPOSE =
+    "The paper's scenario through the library: error CSVs and summary.json in DIR,\n"
+    "or the sensor stream on LCM (--lcm) or CAN (--can). Run i uses seed S+i.";
+static const cli_opt_t OPTS[] = {
+    {"--scenario", "NAME", "paper|tactical|flight; default paper", "sensor and vibration preset"},
+    {"--preset", "NAME", "paper|tactical", "same as --scenario"},
+    {"--seed", "S", "integer >= 0; default 1", "random seed of run 0"},
+    {"--duration", "T", "s, 1..1e6; default 300", "simulated time per run"},
+    {"--runs", "N", "1..100000; default 1", "Monte Carlo runs"},
+    {"--correction", "MODE", "closed|open; default closed", "filter correction (eq. 8.1)"},
+    {"--hp-corner", "HZ", "Hz, > 0; default 0.1", "dynamic-displacement high-pass corner"},
+    {"--out", "DIR", "directory; default out", "where the CSVs and summary.json go"},
+    {"--write-config", "FILE", "path", "write the scenario's vpms configuration (INI, vpms-config) and exit"},
+    {"--quiet", NULL, NULL, "no progress lines"},
+    {"--lcm", "URL", "LCM URL", "stream the sensors (and truth) over LCM instead"},
+    {"--speed", "X", ">= 0, x real time; 0 = as fast as possible; default 1", "--lcm pacing"},
+    {"--no-truth", NULL, NULL, "--lcm: sensors only, no truth messages"},
+    {"--can", "IFACE", "SocketCAN interface", "put the sensor frames on a CAN bus instead"},
+    {"--sched", "MODE", "step|split; default step", "vpms_step, or vpms_tick + vpms_epoch (the filter task right after each tick)"},
+    {"--fus-sine", "F:RX,RY,RZ[:LX,LY,LZ]", "Hz, deg, mm; up to 4", "rigid fuselage sinusoid (NS, IMU1, IMU2 together)"},
+    {"--fus-bb", "RX,RY,RZ[:LX,LY,LZ]", "deg, mm RMS", "broadband rigid fuselage vibration"},
+    {"--fus-band", "LO:HI", "Hz; default 0.5:30", "band of --fus-bb"},
+    {"--flex", "F:RX,RY,RZ", "Hz, deg", "extra IMU1 flex relative to the NS"},
+    {"--ns-rate", "HZ", "1..1000, divides 1e6", "NS sample (attitude) rate"},
+    {"--ns-pos-rate", "HZ", "1..1000, divides 1e6", "NS position fix rate"},
+    {"--ns-latency-ms", "MS", "0..400", "NS delivery latency"},
+    {"--ns-jitter-us", "US", ">= 0", "NS time-stamp error sigma"},
+    {"--ns-carry", "MODE", "ns|imu1|blend|mount; default blend", "filter: how the NS attitude is carried between its samples"},
+    {"--att-lever", "RAD", "0..0.1", "filter: carried NS attitude sigma times the lever arms"},
+    {"--fault", "KIND:T0:DUR[:ARG]", "s; repeatable, kinds below", "inject a fault into the sample stream (not with --lcm)"},
+    {NULL, NULL, NULL, NULL},
+};
 
 #define DEG2RAD (3.14159265358979323846 / 180.0)
 
@@ -83,6 +96,31 @@ static sim_preset_t *custom(sim_run_config_t *rc)
         rc->preset = &g_custom;
     }
     return &g_custom;
+}
+
+
+/* The configuration the scenario gives the filter, as a file for vpms-config
+ * and vpms-bench --config (a recording replayed as if from real hardware). */
+static int write_scenario_config(const sim_run_config_t *rc, const char *path)
+{
+    static sim_scenario_t sc;
+    static vpms_t sys;
+    vpms_config_t cfg;
+    const vpms_status_t st =
+        sim_scenario_setup(&sc, rc->preset, rc->seed, rc->hp_corner_hz, rc->correction, &cfg, &sys);
+    if (st != VPMS_OK) {
+        fprintf(stderr, "%s: set-up failed: %s\n", PROG, vpms_status_str(st));
+        return 1;
+    }
+    FILE *f = strcmp(path, "-") == 0 ? stdout : fopen(path, "w");
+    char title[160];
+    snprintf(title, sizeof title, "vpms-sim --scenario %s --seed %llu", rc->preset->name,
+             (unsigned long long)rc->seed);
+    if (f == NULL || cfgfile_write(f, &cfg, title) != 0 || (f != stdout && fclose(f) != 0)) {
+        fprintf(stderr, "%s: cannot write %s\n", PROG, path);
+        return 1;
+    }
+    return 0;
 }
 
 static double vmax3(const double v[3])
@@ -115,12 +153,6 @@ static void print_table(const sim_run_config_t *rc, const sim_run_result_t *r)
            r->vel_rms_mps[1], r->vel_rms_mps[2]);
     printf("%-34s %11.5f %11.5f %11.5f   -\n", "acceleration (m/s^2)", r->acc_rms_mps2[0],
            r->acc_rms_mps2[1], r->acc_rms_mps2[2]);
-    printf("%-34s %11.5f %11.5f %11.5f\n", "airframe-relative velocity (m/s)", r->vel_rel_rms_mps[0],
-           r->vel_rel_rms_mps[1], r->vel_rel_rms_mps[2]);
-    printf("%-34s %11.5f %11.5f %11.5f\n", "airframe-relative accel. (m/s^2)", r->acc_rel_rms_mps2[0],
-           r->acc_rel_rms_mps2[1], r->acc_rel_rms_mps2[2]);
-    printf("%-34s %11.5f %11.5f %11.5f\n", "  |eq. 8.2 - relative| vel, truth", r->vel_rel_gap_rms_mps[0],
-           r->vel_rel_gap_rms_mps[1], r->vel_rel_gap_rms_mps[2]);
     printf("%-34s %11.6f %11.6f %11.6f   0.0003-0.0004 (vertical)\n",
            "acc bias error, IMU2 (m/s^2)", r->acc_bias_err_mps2[1][0], r->acc_bias_err_mps2[1][1],
            r->acc_bias_err_mps2[1][2]);
@@ -189,6 +221,18 @@ int main(int argc, char **argv)
     double speed = 1.0;
     int quiet = 0;
     int truth = 1;
+    const char *write_config = NULL;
+    static sim_fault_t faults[SIM_MAX_FAULTS];
+    unsigned n_faults = 0;
+    const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
+    if (pre >= 0) {
+        for (int i = 1; pre == 0 && i < argc; ++i) {
+            if (strcmp(argv[i], "--help") == 0) {
+                sim_fault_help(stdout);
+            }
+        }
+        return pre;
+    }
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
@@ -202,21 +246,8 @@ int main(int argc, char **argv)
             truth = 0;
             continue;
         }
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            usage(stdout);
-            return 0;
-        }
-        if (v == NULL) {
-            fprintf(stderr, "vpms-sim: %s needs a value\n", a);
-            usage(stderr);
-            return 2;
-        }
-        ++i;
+        ++i; /* cli_prescan: every other option has its value */
         if (strcmp(a, "--scenario") == 0 || strcmp(a, "--preset") == 0) {
-            if (rc.preset == &g_custom) {
-                fprintf(stderr, "vpms-sim: --scenario must come before the motion options\n");
-                return 2;
-            }
             rc.preset = sim_preset_find(v);
             if (rc.preset == NULL) {
                 fprintf(stderr, "vpms-sim: unknown scenario '%s' (paper, tactical, flight)\n", v);
@@ -230,18 +261,27 @@ int main(int argc, char **argv)
             rc.duration_s = d;
         } else if (strcmp(a, "--hp-corner") == 0 && cli_parse_double(v, &d) && d > 0.0) {
             rc.hp_corner_hz = d;
-        } else if (strcmp(a, "--sched") == 0 && strcmp(v, "step") == 0) {
-            rc.split = 0;
-        } else if (strcmp(a, "--sched") == 0 && strcmp(v, "split") == 0) {
-            rc.split = 1;
         } else if (strcmp(a, "--correction") == 0 && strcmp(v, "closed") == 0) {
             rc.correction = VPMS_CLOSED_LOOP;
         } else if (strcmp(a, "--correction") == 0 && strcmp(v, "open") == 0) {
             rc.correction = VPMS_OPEN_LOOP;
+        } else if (strcmp(a, "--write-config") == 0) {
+            write_config = v;
         } else if (strcmp(a, "--out") == 0) {
             out_dir = v;
         } else if (strcmp(a, "--lcm") == 0) {
             lcm_url = v;
+        } else if (strcmp(a, "--fault") == 0) {
+            char err[256];
+            if (n_faults >= SIM_MAX_FAULTS) {
+                fprintf(stderr, "vpms-sim: at most %d faults\n", SIM_MAX_FAULTS);
+                return 2;
+            }
+            if (!sim_fault_parse(v, &faults[n_faults], err, sizeof err)) {
+                fprintf(stderr, "vpms-sim: %s\n", err);
+                return 2;
+            }
+            ++n_faults;
         } else if (strcmp(a, "--can") == 0) {
             can_iface = v;
         } else if (strcmp(a, "--speed") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
@@ -298,22 +338,20 @@ int main(int argc, char **argv)
             custom(&rc)->ns.att_lever_sigma_rad = d;
         } else if (strcmp(a, "--ns-jitter-us") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
             custom(&rc)->ns_jitter_us = d;
+        } else if (strcmp(a, "--sched") == 0 && strcmp(v, "step") == 0) {
+            rc.split = 0;
+        } else if (strcmp(a, "--sched") == 0 && strcmp(v, "split") == 0) {
+            rc.split = 1;
         } else {
-            fprintf(stderr, "vpms-sim: bad option or value: %s %s\n", a, v);
-            usage(stderr);
-            return 2;
+            return cli_bad_opt(PROG, OPTS, a, v);
         }
+    }
+    if (write_config != NULL) {
+        return write_scenario_config(&rc, write_config);
     }
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
-    if (rc.preset == &g_custom) {
-        const sim_preset_t *c = &g_custom;
-        if ((c->ns_pos_rate_hz != 0u && c->ns_rate_hz % c->ns_pos_rate_hz != 0u) ||
-            3.0 * c->ns_jitter_us >= 0.5e6 / (double)c->ns_rate_hz) {
-            fprintf(stderr, "vpms-sim: the NS position rate must divide the NS rate and 3 x "
-                            "jitter stay below half the NS period\n");
-            return 2;
-        }
-    }
+    rc.faults = faults;
+    rc.n_faults = n_faults;
     rc.progress = quiet ? 0 : (isatty(fileno(stderr)) ? 1 : 2);
     if (can_iface != NULL) {
         can_sim_opts_t co;
@@ -322,6 +360,8 @@ int main(int argc, char **argv)
         co.seed = rc.seed;
         co.duration_s = rc.duration_s;
         co.window_ticks = 40; /* paced by the consumer's FLOW frames */
+        co.faults = faults;
+        co.n_faults = n_faults;
         return can_sim_stream(can_iface, &co, stdout);
     }
     if (lcm_url != NULL) {
@@ -335,6 +375,10 @@ int main(int argc, char **argv)
         sc.speed = speed;
         sc.truth = truth;
         sc.progress = !quiet;
+        if (n_faults > 0u) {
+            fprintf(stderr, "vpms-sim: --fault is not applied to --lcm streams\n");
+            return 2;
+        }
         lcm_t *lcm = lcm_create(lcm_url);
         if (lcm == NULL) {
             fprintf(stderr, "vpms-sim: cannot open LCM %s\n", lcm_url);
@@ -394,6 +438,22 @@ int main(int argc, char **argv)
         return 1;
     }
     print_table(&rc, &res);
+    if (n_faults > 0u) {
+        static const char *const sname[VPMS_N_SENSORS] = { "IMU1", "IMU2", "DS", "NS" };
+        printf("\nfaults injected (run 0):\n");
+        for (unsigned j = 0; j < n_faults; ++j) {
+            char spec[128];
+            sim_fault_format(&faults[j], spec, sizeof spec);
+            printf("  %-32s %llu sample(s) hit\n", spec, (unsigned long long)res.fault_injected[j]);
+        }
+        printf("health at the end (run 0): accepted nonfinite range time late gate full missing\n");
+        for (int k = 0; k < VPMS_N_SENSORS; ++k) {
+            const vpms_sensor_health_t *h = &res.health[k];
+            printf("  %-4s %9u %9u %5u %5u %4u %6u %4u %7u\n", sname[k], h->accepted,
+                   h->rejected_nonfinite, h->rejected_range, h->rejected_time, h->rejected_late,
+                   h->rejected_gate, h->rejected_full, h->missing);
+        }
+    }
     const double wall = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     const double simulated = rc.duration_s * (double)rc.runs;
     printf("\nspeed: %.1f s simulated in %.2f s wall: %.0fx real time\n", simulated, wall,

@@ -5,7 +5,14 @@
 #include <string.h>
 
 #include "sim/sim_port.h"
+#include "vpms/config_table.h"
 #include "vpms/hal.h"
+#include "vpms/version.h"
+
+/* The commit the tools were built from: -DVPMS_GIT_COMMIT="..." (mk/host.mk). */
+#ifndef VPMS_GIT_COMMIT
+#define VPMS_GIT_COMMIT "unknown"
+#endif
 #include "vpms/vmath.h"
 
 #define PI 3.14159265358979323846
@@ -15,6 +22,7 @@
 static vpms_t g_sys;
 static sim_scenario_t g_sc;
 static sim_port_t g_port;
+static sim_fault_hal_t g_fault;
 
 void sim_run_config_default(sim_run_config_t *rc)
 {
@@ -134,10 +142,20 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         if (st != VPMS_OK) {
             return st;
         }
+        if (run == 0u) {
+            res->config0 = cfg;
+        }
         vpms_hal_t hal;
         st = sim_port_init(&g_port, &g_sc, end_us, &hal);
         if (st != VPMS_OK) {
             return st;
+        }
+        if (rc->n_faults > 0u) {
+            const vpms_hal_t port_hal = hal;
+            st = sim_fault_hal_init(&g_fault, &port_hal, p, rc->faults, rc->n_faults, seed, &hal);
+            if (st != VPMS_OK) {
+                return st;
+            }
         }
         /* per-run accumulators */
         double s_disp[3] = {0}, s_dyn[3] = {0}, s_vel[3] = {0}, s_acc[3] = {0};
@@ -165,6 +183,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             } else {
                 st = vpms_run_tick(&g_sys, &hal, &out);
             }
+            const vpms_status_t step_st = st;
             if (st != VPMS_OK) {
                 ++res->step_errors;
                 if (res->first_error == VPMS_OK) {
@@ -205,6 +224,9 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             }
             if (k % (int64_t)p->filter_divisor != 0) {
                 continue;
+            }
+            if (rc->update_hook != NULL) {
+                rc->update_hook(rc->hook_ctx, run, &out, &tr, step_st);
             }
             double ed[3], ey[3], ev[3], ea[3], evr[3], ear[3];
             vpms_v3_sub(out.disp_body1_m, tr.disp_body1_m, ed);
@@ -312,6 +334,9 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         }
         if (run == 0u) {
             memcpy(res->health, out.health, sizeof res->health);
+            for (unsigned j = 0; j < rc->n_faults && j < SIM_MAX_FAULTS; ++j) {
+                res->fault_injected[j] = g_fault.injected[j];
+            }
         }
     }
     const double nr = (double)rc->runs;
@@ -353,6 +378,8 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
         return 0;
     }
     fprintf(f, "{\n");
+    fprintf(f, "  \"vpms_version\": \"%s\",\n", vpms_version());
+    fprintf(f, "  \"git_commit\": \"%s\",\n", VPMS_GIT_COMMIT);
     fprintf(f, "  \"scenario\": \"%s\",\n", rc->preset->name);
     fprintf(f, "  \"seed\": %llu,\n", (unsigned long long)rc->seed);
     fprintf(f, "  \"runs\": %u,\n", rc->runs);
@@ -390,6 +417,24 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
                 r->growth_vel_mps[g][2], g + 1 < r->n_growth ? "," : "");
     }
     fprintf(f, "  ],\n");
-    fprintf(f, "  \"step_errors\": %u\n", r->step_errors);
+    fprintf(f, "  \"step_errors\": %u,\n", r->step_errors);
+    /* the configuration of run 0, every field, by the sections and keys of the
+     * configuration file (vpms-config) */
+    size_t n = 0;
+    const vpms_config_field_t *rows = vpms_config_fields(&n);
+    fprintf(f, "  \"config\": {");
+    const char *sec = "";
+    for (size_t k = 0; k < n; ++k) {
+        double v = 0.0;
+        vpms_config_get(&r->config0, &rows[k], &v);
+        if (strcmp(sec, rows[k].section) != 0) {
+            fprintf(f, "%s\n    \"%s\": {", k > 0 ? "}," : "", rows[k].section);
+            sec = rows[k].section;
+        } else {
+            fprintf(f, ",");
+        }
+        fprintf(f, "\"%s\": %.17g", rows[k].key, v);
+    }
+    fprintf(f, "}\n  }\n");
     return fprintf(f, "}\n") > 0 && !ferror(f);
 }
