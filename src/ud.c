@@ -515,6 +515,28 @@ static void tstep_col9(const tcol_t *t, const double *restrict A, const double *
     col[7] = s7;
     col[8] = s8;
 }
+
+/* W(:, k) = A(:, k) + A(:, 0..k-1) Ua(0..k-1, k) for nx = 9: the nine rows at once. */
+static void wcol9(const double *restrict A, const double *restrict colk, size_t k,
+                  double *restrict w, size_t len)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0;
+    double s5 = 0.0, s6 = 0.0, s7 = 0.0, s8 = 0.0;
+    for (size_t l = 0; l < k; ++l) {
+        const double z = colk[l];
+        ACC9(&A[l], 9u, z);
+    }
+    const double *ak = &A[k];
+    w[k] = ak[0] + s0;
+    w[len + k] = ak[9] + s1;
+    w[2u * len + k] = ak[18] + s2;
+    w[3u * len + k] = ak[27] + s3;
+    w[4u * len + k] = ak[36] + s4;
+    w[5u * len + k] = ak[45] + s5;
+    w[6u * len + k] = ak[54] + s6;
+    w[7u * len + k] = ak[63] + s7;
+    w[8u * len + k] = ak[72] + s8;
+}
 #undef ACC9
 
 static double tstep_row1(const tcol_t *t, const double *A, const double *Bm, size_t nmc,
@@ -561,12 +583,19 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
     for (size_t i = 0; i < nx; ++i) {
         const double *ai = &A[i * nx];
         double *wi = &w[i * len];
-        for (size_t k = 0; k < nx; ++k) {
-            const double *colk = &ud[VPMS_UD_IDX(0u, k)];
-            wi[k] = ai[k] + dot(ai, colk, k);
+        if (nx != 9u) {
+            for (size_t k = 0; k < nx; ++k) {
+                const double *colk = &ud[VPMS_UD_IDX(0u, k)];
+                wi[k] = ai[k] + dot(ai, colk, k);
+            }
         }
         for (size_t p = 0; p < q; ++p) {
             wi[nx + p] = m->gamma_a[i * q + p];
+        }
+    }
+    if (nx == 9u) {
+        for (size_t k = 0; k < nx; ++k) {
+            wcol9(A, &ud[VPMS_UD_IDX(0u, k)], k, w, len);
         }
     }
     for (size_t k = 0; k < nx; ++k) {
@@ -611,6 +640,17 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
     /* T-step, 3: MWGS of the dynamic rows gives U'a, D'a. */
     mwgs(ud, nx, w, len, wt, c);
 
+    /* S-step, rows: U(k, j) *= e_k for every Markov state k and j > k. Nothing
+     * before state k's step touches row k right of the diagonal, so all the
+     * row scalings can go first, column by column (contiguous). */
+    for (size_t j = nx + 1u; j < n; ++j) {
+        double *colj = &ud[VPMS_UD_IDX(nx, j)];
+        const size_t cnt = ((j < m_end) ? j : m_end) - nx;
+        for (size_t t = 0; t < cnt; ++t) {
+            colj[t] *= m->markov_phi[t];
+        }
+    }
+
     /* S-step: Markov states one at a time. */
     for (size_t k = nx; k < m_end; ++k) {
         const size_t mk = k - nx;
@@ -635,12 +675,6 @@ static void time_update(vpms_ud_t *f, const vpms_ud_model_t *m, double *work)
             colk[i] *= scale;
         }
         colk[k] = dn;
-        /* Row k right of the diagonal: U(k, j) for j > k. */
-        size_t idx = VPMS_UD_IDX(k, k + 1u);
-        for (size_t j = k + 1u; j < n; ++j) {
-            ud[idx] *= e;
-            idx += j + 1u;
-        }
         rank_one(ud, k, tmp, weight);
     }
 }
@@ -804,18 +838,22 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
         const double f1 = h[j + 1u] + ((b0 + b1) + h[j] * c1[j]);
         const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
         const bcol_t q = bierman_col(&c1[j + 1u], f1, &alpha, &inv_alpha);
-        for (i = 0; i + 2u <= j; i += 2u) {
-            const double k0 = k[i], k1 = k[i + 1u];
-            const double u0 = c0[i], u1 = c0[i + 1u];
-            const double w0 = c1[i], w1 = c1[i + 1u];
-            c0[i] = u0 + p.lambda * k0;
-            c0[i + 1u] = u1 + p.lambda * k1;
+        /* one pointer per array, immediate offsets (the M7 has no indexed VLDR) */
+        double *pk = k, *pu = c0, *pw = c1;
+        const double *const pend = k + (j & ~(size_t)1u);
+        for (; pk != pend; pk += 2, pu += 2, pw += 2) {
+            const double k0 = pk[0], k1 = pk[1];
+            const double u0 = pu[0], u1 = pu[1];
+            const double w0 = pw[0], w1 = pw[1];
+            pu[0] = u0 + p.lambda * k0;
+            pu[1] = u1 + p.lambda * k1;
             const double m0 = k0 + u0 * p.v, m1 = k1 + u1 * p.v; /* k after column j */
-            c1[i] = w0 + q.lambda * m0;
-            c1[i + 1u] = w1 + q.lambda * m1;
-            k[i] = m0 + w0 * q.v;
-            k[i + 1u] = m1 + w1 * q.v;
+            pw[0] = w0 + q.lambda * m0;
+            pw[1] = w1 + q.lambda * m1;
+            pk[0] = m0 + w0 * q.v;
+            pk[1] = m1 + w1 * q.v;
         }
+        i = j & ~(size_t)1u;
         if (i < j) {
             const double k0 = k[i], u0 = c0[i], w0 = c1[i];
             c0[i] = u0 + p.lambda * k0;
