@@ -75,12 +75,20 @@ $(TGT_PLUGIN): tools/target/insn_plugin.c
 UDB_ELF  := $(TGT)/m7-ud-bench.elf
 UDB_SRCS := tools/target/m7_ud_bench.c test/support/ud_problem.c test/support/ref_filter.c tools/sim/rng.c
 UDB_OBJS := $(addprefix $(TGT)/udb/,$(notdir $(UDB_SRCS:.c=.o)))
-UDB_CPPFLAGS := $(CPPFLAGS) -Itools/sim -Itest/support -I$(FW_DIR)
+UDB_CPPFLAGS := $(CPPFLAGS) -Itools/sim -Itest/support -I$(FW_DIR) -Itools/bench/m7cycle
 $(TGT)/udb/%.o: $(HDRS) $(wildcard test/support/*.h)
 	@mkdir -p $(@D)
 	$(XCC) $(HOST_WARN) $(XFLAGS) $(UDB_CPPFLAGS) -c $(filter %/$*.c,$(UDB_SRCS)) -o $@
 $(UDB_OBJS): $(UDB_SRCS)
-$(UDB_ELF): $(UDB_OBJS) $(TGT)/fw/startup.o $(TGT)/fw/semihost.o $(XBUILD)/libvpms.a $(FW_LD)
+# The Eigen block-sparse peer (tools/bench/peer_eigen, lean's M7 entry points).
+XCXX ?= $(CROSS_COMPILE)g++
+EIGEN_INC ?= /usr/include/eigen3
+$(TGT)/udb/eigen_block_m7.o: tools/bench/m7cycle/eigen_block_m7.cpp tools/bench/peer_eigen/eigen_block.hpp $(HDRS)
+	@mkdir -p $(@D)
+	$(XCXX) -std=c++14 -Wall -Wextra -Werror -fno-exceptions -fno-rtti -DEIGEN_NO_MALLOC $(XFLAGS) \
+	  -isystem $(EIGEN_INC) $(UDB_CPPFLAGS) -Itools/bench/m7cycle -c $< -o $@
+$(TGT)/udb/m7_ud_bench.o: tools/bench/m7cycle/m7cycle.h
+$(UDB_ELF): $(UDB_OBJS) $(TGT)/udb/eigen_block_m7.o $(TGT)/fw/startup.o $(TGT)/fw/semihost.o $(XBUILD)/libvpms.a $(FW_LD)
 	$(FW_LINK) $(filter %.o,$^) $(XBUILD)/libvpms.a -lm -o $@
 
 target-build: $(FW_ELF) $(FW_SPLIT_ELF) $(FW_BAD_ELF) $(UDB_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)

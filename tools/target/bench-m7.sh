@@ -26,11 +26,12 @@
 #                             subtracted); m7_split_task_call_max its longest call
 #     m7_split_stack_bytes_max  painted high-water, the tick preempting the epoch
 #     m7_split_cpu_load_480mhz  tick + task, same cycle model
-#     m7_{ud,conv,dense}_cycle_instr_n{51,39}  one filter cycle (1 time update + 3
-#                             scalar updates, tools/bench/bench_ud.c's problems) on the
-#                             M7: UD, the efficient conventional filter, the dense one
-#     m7_{ud,conv,dense}_cycle_vdiv_n{51,39}   VDIV.F64 in that cycle
-#     m7_ud_over_conv_n{51,39} / m7_ud_over_dense_n{51,39}   instruction ratios
+#     m7_{ud,conv,eigen_block,dense}_cycle_instr_n{51,39}  one filter cycle (1 time
+#                             update + 3 scalar updates, tools/bench/bench_ud.c's
+#                             problems) on the M7: UD, the efficient conventional
+#                             filter, the block-sparse Eigen peer, the dense one
+#     m7_{...}_cycle_vdiv_n{51,39}   VDIV.F64 in that cycle
+#     m7_ud_over_{conv,eigen_block,dense}_n{51,39}   instruction ratios
 # Instruction counts: tools/target/insn_plugin.c on QEMU's TCG, the recorded
 # paper-preset stream (2 s, seed 1). Prints nothing and fails if QEMU is missing.
 set -eu
@@ -106,5 +107,6 @@ sed -n 's/^vpms-ud-bench: case //p' "$T/bench-ud-qemu.log" | awk -v ticks="$T/be
         for (c = 1; c <= NR; c++) if (kind[c] == "ud") {
             if (m["conv", n[c]] > 0) printf "m7_ud_over_conv_n%d %.4f\n", n[c], m["ud", n[c]] / m["conv", n[c]]
             if (m["dense", n[c]] > 0) printf "m7_ud_over_dense_n%d %.4f\n", n[c], m["ud", n[c]] / m["dense", n[c]]
+            if (m["eigen_block", n[c]] > 0) printf "m7_ud_over_eigen_block_n%d %.4f\n", n[c], m["ud", n[c]] / m["eigen_block", n[c]]
         }
     }'

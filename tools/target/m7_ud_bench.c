@@ -3,7 +3,9 @@
  * Cortex-M7 (one time update + three scalar updates, the system's two shapes:
  * IMU2 n = 51, IMU1 n = 39), beside the same work done by the efficient
  * conventional filter (conv: Phi P Phi^T skipping zero blocks, O(n^2) scalar
- * update, the PX4 kind) and the naive dense one (test/support/ref_filter.c).
+ * update, the PX4 kind), the block-sparse Eigen filter of
+ * tools/bench/peer_eigen (eigen_block, through tools/bench/m7cycle's C entry
+ * points) and the naive dense one (test/support/ref_filter.c).
  *
  * Each cycle runs between fw_mark_tick_begin/end, so the instruction-counting
  * plugin (tools/target/insn_plugin.c, ticks=FILE) records one interval per
@@ -14,6 +16,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "m7cycle.h"
 #include "ref_filter.h"
 #include "rng.h"
 #include "semihost.h"
@@ -23,9 +26,9 @@
 #define N VPMS_UD_MAX_N
 #define NMEAS 3
 
-enum { KIND_UD, KIND_CONV, KIND_DENSE, KIND_COUNT };
-static const char *const kind_name[KIND_COUNT] = {"ud", "conv", "dense"};
-static const unsigned kind_iters[KIND_COUNT] = {8u, 8u, 2u};
+enum { KIND_UD, KIND_CONV, KIND_EIGEN, KIND_DENSE, KIND_COUNT };
+static const char *const kind_name[KIND_COUNT] = {"ud", "conv", "eigen_block", "dense"};
+static const unsigned kind_iters[KIND_COUNT] = {8u, 8u, 8u, 2u};
 
 static ud_problem_t prob;
 static double phi[N * N], gam[N * UDP_QF], q1f[UDP_QF];
@@ -33,6 +36,7 @@ static double ud_store[VPMS_UD_PACKED_LEN(N)];
 static double work[VPMS_UD_WORK_LEN(N, N, VPMS_UD_MAX_Q)];
 static double P[N * N], dwork[3 * N * N + N];
 static double H[NMEAS][N], R[NMEAS], innov[NMEAS], K[N];
+static double h_rows[NMEAS * N]; /* H with row stride n, for the Eigen peer */
 static vpms_ud_t filt;
 
 void fw_mark_tick_begin(void);
@@ -45,6 +49,23 @@ __attribute__((noinline)) void fw_mark_tick_end(void) { __asm__ volatile("" ::: 
 __attribute__((noinline)) void fw_mark_epoch(void) { __asm__ volatile("" ::: "memory"); }
 __attribute__((noinline)) void fw_mark_calib_begin(void) { __asm__ volatile("" ::: "memory"); }
 __attribute__((noinline)) void fw_mark_calib_end(void) { __asm__ volatile("" ::: "memory"); }
+
+/* newlib's assert() handler, for Eigen's eigen_assert (kept, as on the host
+ * peer): report and stop, instead of newlib's stdio version (heap, files). */
+void __assert_func(const char *file, int line, const char *func, const char *expr);
+void __assert_func(const char *file, int line, const char *func, const char *expr)
+{
+    sh_puts("vpms-ud-bench: assertion failed: ");
+    sh_puts(expr);
+    sh_puts(" in ");
+    sh_puts(func != NULL ? func : "?");
+    sh_puts(" at ");
+    sh_puts(file);
+    sh_puts(":");
+    sh_put_u64((uint64_t)line);
+    sh_puts("\n");
+    sh_exit(3);
+}
 
 static int setup(int shape, size_t *n)
 {
@@ -72,6 +93,10 @@ static int setup(int shape, size_t *n)
     for (size_t i = 0; i < *n; ++i) {
         P[i * *n + i] = 1.0;
     }
+    for (int s = 0; s < NMEAS; ++s) {
+        memcpy(&h_rows[(size_t)s * *n], H[s], *n * sizeof H[s][0]);
+    }
+    eigen_block_m7_load(shape, &prob, h_rows, R);
     return vpms_ud_init(&filt, ud_store, VPMS_UD_PACKED_LEN(N), *n, p0) == VPMS_OK;
 }
 
@@ -90,6 +115,9 @@ static void cycle(int kind, size_t n)
         for (int s = 0; s < NMEAS; ++s) {
             (void)conv_scalar_update(n, H[s], R[s], P, K, dwork);
         }
+        break;
+    case KIND_EIGEN:
+        eigen_block_m7_cycle(n == 51u ? 0 : 1);
         break;
     default:
         refd_time_update(n, udp_qfull(&prob.m), phi, gam, q1f, P, dwork);

@@ -84,8 +84,8 @@ else
     # The filter-cycle firmware (make bench's m7_*_cycle_* keys) runs and passes.
     sh "$D/run-fw.sh" "$T/m7-ud-bench.elf" "$T/qemu-ud.log"; rc=$?
     ncase=$(grep -c '^vpms-ud-bench: case' "$T/qemu-ud.log" || true)
-    if [ "$rc" -eq 0 ] && grep -q '^vpms-ud-bench: PASS' "$T/qemu-ud.log" && [ "$ncase" -eq 6 ]; then
-        ok "UD cycle firmware: $ncase cases (UD, conventional, dense; n = 51, 39)"
+    if [ "$rc" -eq 0 ] && grep -q '^vpms-ud-bench: PASS' "$T/qemu-ud.log" && [ "$ncase" -eq 8 ]; then
+        ok "UD cycle firmware: $ncase cases (UD, conventional, Eigen block, dense; n = 51, 39)"
     else
         sed 's/^/    /' "$T/qemu-ud.log"; ko "UD cycle firmware (exit $rc)"
     fi

@@ -21,6 +21,14 @@ SECTIONS
         . = ALIGN(8);
     } > CODE
 
+    .init_array : ALIGN(4)
+    {
+        __init_array_start__ = .;
+        KEEP(*(SORT(.init_array.*)))
+        KEEP(*(.init_array))
+        __init_array_end__ = .;
+    } > CODE
+
     .ARM.exidx : { *(.ARM.exidx*) } > CODE
 
     .data : ALIGN(8)

@@ -1,6 +1,7 @@
 /*
  * Start-up for the mps2-an500 (Cortex-M7, QEMU): vector table, reset handler
- * (FPU on, .data copied, .bss zeroed, stack painted), fault handlers.
+ * (FPU on, .data copied, .bss zeroed, stack painted, static constructors),
+ * fault handlers.
  *
  * Porting to a board: keep Reset_Handler's order (the FPU must be enabled
  * before the first floating-point instruction: with -mfloat-abi=hard any C
@@ -16,6 +17,8 @@
 extern uint32_t __data_load__, __data_start__, __data_end__;
 extern uint32_t __bss_start__, __bss_end__;
 extern uint32_t __stack_bottom__, __stack_top__;
+extern void (*__init_array_start__[])(void);   /* C++ and constructor functions */
+extern void (*__init_array_end__[])(void);
 
 int main(void);
 void Reset_Handler(void);
@@ -59,6 +62,9 @@ void Reset_Handler(void)
     __asm__ volatile("mov %0, sp" : "=r"(sp));
     for (volatile uint32_t *p = &__stack_bottom__; p < sp - 16; ++p) {
         *p = STACK_PAINT;
+    }
+    for (void (**f)(void) = __init_array_start__; f < __init_array_end__; ++f) {
+        (*f)();
     }
     sh_exit(main());
 }
