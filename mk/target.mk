@@ -7,6 +7,7 @@
 #   make cross          also: static worst-case stack from -fcallgraph-info=su
 # The firmware links the unmodified make-cross library $(XBUILD)/libvpms.a.
 TGT          := $(BUILD)/target
+comma        := ,
 TGT_DURATION ?= 2
 TGT_SEED     ?= 1
 FW_DIR       := port/cortexm/mps2
@@ -120,10 +121,14 @@ BENCH_EXTRA += $(M7_BENCH)
 target-bench: $(M7_BENCH)
 	@$(M7_BENCH) --report
 
+# PROFILE=split: the split firmware (ticks = the 1 kHz context; "epoch tick" =
+# the hand-off ticks; the filter task is outside the ticks), at ~500 MIPS.
+PROFILE ?= step
+PROFILE_ELF := $(if $(filter split,$(PROFILE)),$(FW_SPLIT_ELF),$(FW_ELF))
 target-profile: target-build
-	@sh tools/target/run-fw.sh $(FW_ELF) $(TGT)/profile-qemu.log $(TGT_PLUGIN) \
-	  $(TGT)/profile-plugin.txt profile=$(TGT)/profile-tb.txt
-	@$(PYTHON) tools/target/profile.py $(TGT)/vpms-fw.map $(TGT)/profile-tb.txt \
+	@$(if $(filter split,$(PROFILE)),FW_ICOUNT=shift=1$(comma)sleep=off) sh tools/target/run-fw.sh \
+	  $(PROFILE_ELF) $(TGT)/profile-qemu.log $(TGT_PLUGIN) $(TGT)/profile-plugin.txt profile=$(TGT)/profile-tb.txt
+	@$(PYTHON) tools/target/profile.py $(PROFILE_ELF:.elf=.map) $(TGT)/profile-tb.txt \
 	  $(TGT)/profile-plugin.txt 40
 
 CHECK_BUILD += target-build
