@@ -7,6 +7,7 @@
 #   make cross          also: static worst-case stack from -fcallgraph-info=su
 # The firmware links the unmodified make-cross library $(XBUILD)/libvpms.a.
 TGT          := $(BUILD)/target
+comma        := ,
 TGT_DURATION ?= 2
 TGT_SEED     ?= 1
 FW_DIR       := port/cortexm/mps2
@@ -75,12 +76,20 @@ $(TGT_PLUGIN): tools/target/insn_plugin.c
 UDB_ELF  := $(TGT)/m7-ud-bench.elf
 UDB_SRCS := tools/target/m7_ud_bench.c test/support/ud_problem.c test/support/ref_filter.c tools/sim/rng.c
 UDB_OBJS := $(addprefix $(TGT)/udb/,$(notdir $(UDB_SRCS:.c=.o)))
-UDB_CPPFLAGS := $(CPPFLAGS) -Itools/sim -Itest/support -I$(FW_DIR)
+UDB_CPPFLAGS := $(CPPFLAGS) -Itools/sim -Itest/support -I$(FW_DIR) -Itools/bench/m7cycle
 $(TGT)/udb/%.o: $(HDRS) $(wildcard test/support/*.h)
 	@mkdir -p $(@D)
 	$(XCC) $(HOST_WARN) $(XFLAGS) $(UDB_CPPFLAGS) -c $(filter %/$*.c,$(UDB_SRCS)) -o $@
 $(UDB_OBJS): $(UDB_SRCS)
-$(UDB_ELF): $(UDB_OBJS) $(TGT)/fw/startup.o $(TGT)/fw/semihost.o $(XBUILD)/libvpms.a $(FW_LD)
+# The Eigen block-sparse peer (tools/bench/peer_eigen, lean's M7 entry points).
+XCXX ?= $(CROSS_COMPILE)g++
+EIGEN_INC ?= /usr/include/eigen3
+$(TGT)/udb/eigen_block_m7.o: tools/bench/m7cycle/eigen_block_m7.cpp tools/bench/peer_eigen/eigen_block.hpp $(HDRS)
+	@mkdir -p $(@D)
+	$(XCXX) -std=c++14 -Wall -Wextra -Werror -fno-exceptions -fno-rtti -DEIGEN_NO_MALLOC $(XFLAGS) \
+	  -isystem $(EIGEN_INC) $(UDB_CPPFLAGS) -Itools/bench/m7cycle -c $< -o $@
+$(TGT)/udb/m7_ud_bench.o: tools/bench/m7cycle/m7cycle.h
+$(UDB_ELF): $(UDB_OBJS) $(TGT)/udb/eigen_block_m7.o $(TGT)/fw/startup.o $(TGT)/fw/semihost.o $(XBUILD)/libvpms.a $(FW_LD)
 	$(FW_LINK) $(filter %.o,$^) $(XBUILD)/libvpms.a -lm -o $@
 
 target-build: $(FW_ELF) $(FW_SPLIT_ELF) $(FW_BAD_ELF) $(UDB_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)
@@ -112,10 +121,14 @@ BENCH_EXTRA += $(M7_BENCH)
 target-bench: $(M7_BENCH)
 	@$(M7_BENCH) --report
 
+# PROFILE=split: the split firmware (ticks = the 1 kHz context; "epoch tick" =
+# the hand-off ticks; the filter task is outside the ticks), at ~500 MIPS.
+PROFILE ?= step
+PROFILE_ELF := $(if $(filter split,$(PROFILE)),$(FW_SPLIT_ELF),$(FW_ELF))
 target-profile: target-build
-	@sh tools/target/run-fw.sh $(FW_ELF) $(TGT)/profile-qemu.log $(TGT_PLUGIN) \
-	  $(TGT)/profile-plugin.txt profile=$(TGT)/profile-tb.txt
-	@$(PYTHON) tools/target/profile.py $(TGT)/vpms-fw.map $(TGT)/profile-tb.txt \
+	@$(if $(filter split,$(PROFILE)),FW_ICOUNT=shift=1$(comma)sleep=off) sh tools/target/run-fw.sh \
+	  $(PROFILE_ELF) $(TGT)/profile-qemu.log $(TGT_PLUGIN) $(TGT)/profile-plugin.txt profile=$(TGT)/profile-tb.txt
+	@$(PYTHON) tools/target/profile.py $(PROFILE_ELF:.elf=.map) $(TGT)/profile-tb.txt \
 	  $(TGT)/profile-plugin.txt 40
 
 CHECK_BUILD += target-build
