@@ -757,11 +757,12 @@ int main(void)
         if (sscanf(tr, "%d,%lf,%lf,%d,%d", &kind, &dur, &arg, &seed, &preset) != 5) {
             return 2;
         }
-        const fault_t f = {(fkind_t)kind, C_T0, dur, arg};
+        const char *t0s = getenv("VPMS_FAULT_T0"), *runs = getenv("VPMS_FAULT_RUN"); /* s, optional */
+        const fault_t f = {(fkind_t)kind, t0s ? atof(t0s) : C_T0, dur, arg};
         res_t r;
         g_trace = 1;
         const vpms_status_t st = run_case(preset ? &sim_preset_tactical : &sim_preset_paper, (uint64_t)seed, &f,
-                                          C_RUN, &r);
+                                          runs ? atof(runs) : C_RUN, &r);
         printf("after %.4f %.4f %.4f violations %ld, suspect epochs %ld of %ld, recovery %.2f s, resets %u/%u\n", r.rms_after[0], r.rms_after[1], r.rms_after[2], r.n_viol, r.n_suspect, r.n_epochs, r.rec_s, r.last.counters.resets[0],
                r.last.counters.resets[1]);
         return st != VPMS_OK;
