@@ -302,12 +302,21 @@ static void rel_outputs(const struct vpms_sys *s, const double w[3], const doubl
      * variance by 6.5 */
     const double sw = s->cfg.use_imu1 ? s->cfg.imu[VPMS_IMU1].gyro_arw_rad_s_rthz * sqrt(rate) : 0.0;
     const double d2 = vpms_v3_dot(d, d);
+    double wx[3][3];
+    vpms_m3_skew(w, wx);
     for (int i = 0; i < 3; ++i) {
         out->vel_rel_body1_mps[i] = v[i] - x[i];
         out->acc_rel_body1_mps2[i] = out->acc_body1_mps2[i] - y[i] - 2.0 * z[i] + q[i];
         const double perp = d2 - d[i] * d[i]; /* |e_i x d|^2 */
-        out->vel_rel_sigma_mps[i] =
-            sqrt(out->vel_sigma_mps[i] * out->vel_sigma_mps[i] + perp * sw * sw);
+        /* e = dv - [w x] dd: P_vv - [w x] P_dv - P_vd [w x]^T + [w x] P_dd [w x]^T */
+        double var = out->dispvel_cov[3 + i][3 + i];
+        for (int a = 0; a < 3; ++a) {
+            var -= 2.0 * wx[i][a] * out->dispvel_cov[a][3 + i];
+            for (int c = 0; c < 3; ++c) {
+                var += wx[i][a] * out->dispvel_cov[a][c] * wx[i][c];
+            }
+        }
+        out->vel_rel_sigma_mps[i] = sqrt((var > 0.0 ? var : 0.0) + perp * sw * sw);
         out->acc_rel_sigma_mps2[i] = sqrt(out->acc_sigma_mps2[i] * out->acc_sigma_mps2[i] +
                                           perp * 6.5 * sw * sw * rate * rate);
     }

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "sim/flight.h"
+#include "sim/run.h"
 #include "sim/scenario.h"
 #include "sim/traj.h"
 #include "vpms/vmath.h"
@@ -301,6 +302,51 @@ static void test_parked_unchanged(void **state)
     assert_int_equal(cfg.ns_rate_hz, 50);
 }
 
+/* The library's airframe-relative outputs on a rotating base (0.5 deg at
+ * 2 Hz about every axis, NS at 10 Hz), closed loop, against the analytic
+ * truth: their errors are mm/s and cm/s^2 where eq. 8.2's quantities differ
+ * from them by ~0.5 m/s and ~10 m/s^2. */
+static sim_run_result_t g_res;
+static void test_rel_outputs_rotating_base(void **state)
+{
+    (void)state;
+    g_p = sim_preset_paper;
+    g_p.fus.n_sines = 1u;
+    g_p.fus.sines[0].freq_hz = 2.0;
+    for (int k = 0; k < 3; ++k) {
+        g_p.fus.sines[0].ang_amp_rad[k] = 0.5 * DEG;
+    }
+    sim_run_config_t rc;
+    sim_run_config_default(&rc);
+    rc.preset = &g_p;
+    rc.seed = 4u;
+    rc.duration_s = 20.0;
+    rc.stat_window_s = 10.0;
+    assert_int_equal(sim_run(&rc, &g_res), VPMS_OK);
+    print_message("vel_rel err %.5f %.5f %.5f (gap %.3f %.3f %.3f) m/s; acc_rel err %.4f %.4f %.4f "
+                  "(gap %.2f %.2f %.2f) m/s^2\n",
+                  g_res.vel_rel_rms_mps[0], g_res.vel_rel_rms_mps[1], g_res.vel_rel_rms_mps[2],
+                  g_res.vel_rel_gap_rms_mps[0], g_res.vel_rel_gap_rms_mps[1],
+                  g_res.vel_rel_gap_rms_mps[2], g_res.acc_rel_rms_mps2[0], g_res.acc_rel_rms_mps2[1],
+                  g_res.acc_rel_rms_mps2[2], g_res.acc_rel_gap_rms_mps2[0],
+                  g_res.acc_rel_gap_rms_mps2[1], g_res.acc_rel_gap_rms_mps2[2]);
+    assert_int_equal(g_res.step_errors, 0);
+    for (int i = 0; i < 2; ++i) { /* X, Y: the 9.6 m lever is along Z */
+        assert_true(g_res.vel_rel_gap_rms_mps[i] > 0.2);
+        assert_true(g_res.acc_rel_gap_rms_mps2[i] > 5.0);
+    }
+    print_message("eq. 8.2 errors: vel %.5f %.5f %.5f m/s, acc %.4f %.4f %.4f m/s^2\n",
+                  g_res.vel_rms_mps[0], g_res.vel_rms_mps[1], g_res.vel_rms_mps[2],
+                  g_res.acc_rms_mps2[0], g_res.acc_rms_mps2[1], g_res.acc_rms_mps2[2]);
+    /* eq. 8.2's errors plus |w| x the displacement error (the DS floor,
+     * ~2 cm, times ~0.08 rad/s) and the differenced gyro noise; far below the
+     * gap a wrong frame or sign would leave (0.66 m/s, 8.9 m/s^2) */
+    for (int i = 0; i < 3; ++i) {
+        assert_true(g_res.vel_rel_rms_mps[i] < g_res.vel_rms_mps[i] + 0.005);
+        assert_true(g_res.acc_rel_rms_mps2[i] < g_res.acc_rms_mps2[i] + 0.1);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -309,6 +355,7 @@ int main(void)
         cmocka_unit_test(test_rel_truth_fd),
         cmocka_unit_test(test_ns_rates_jitter),
         cmocka_unit_test(test_parked_unchanged),
+        cmocka_unit_test(test_rel_outputs_rotating_base),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

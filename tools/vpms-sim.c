@@ -63,6 +63,7 @@ static const cli_opt_t OPTS[] = {
     {"--ns-pos-rate", "HZ", "1..1000, divides 1e6", "NS position fix rate"},
     {"--ns-latency-ms", "MS", "0..400", "NS delivery latency"},
     {"--ns-jitter-us", "US", ">= 0", "NS time-stamp error sigma"},
+    {"--no-imu1-vib", NULL, NULL, "IMU1 rigid with the NS (no flex at all)"},
     {"--ns-carry", "MODE", "ns|imu1|blend|mount; default blend", "filter: how the NS attitude is carried between its samples"},
     {"--att-lever", "RAD", "0..0.1", "filter: carried NS attitude sigma times the lever arms"},
     {"--fault", "KIND:T0:DUR[:ARG]", "s; repeatable, kinds below", "inject a fault into the sample stream (not with --lcm)"},
@@ -240,6 +241,16 @@ int main(int argc, char **argv)
         double d, r3[3], l3[3];
         if (strcmp(a, "--quiet") == 0) {
             quiet = 1;
+            continue;
+        }
+        if (strcmp(a, "--no-imu1-vib") == 0) { /* IMU1 rigid with the NS (no flex) */
+            sim_preset_t *c = custom(&rc);
+            memset(&c->vib_imu1, 0, sizeof c->vib_imu1);
+            c->vib_imu1.band_lo_hz = 0.5;
+            c->vib_imu1.band_hi_hz = 20.0;
+            c->vib_imu1.shape_f0_hz = 5.0;
+            c->vib_imu1.shape_zeta = 0.3;
+            memset(&c->flex, 0, sizeof c->flex);
             continue;
         }
         if (strcmp(a, "--no-truth") == 0) { /* --lcm: sensors only */

@@ -160,7 +160,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         /* per-run accumulators */
         double s_disp[3] = {0}, s_dyn[3] = {0}, s_vel[3] = {0}, s_acc[3] = {0};
         double s_dsig[3] = {0}, s_vsig[3] = {0};
-        double s_vrel[3] = {0}, s_arel[3] = {0}, s_gap[3] = {0};
+        double s_vrel[3] = {0}, s_arel[3] = {0}, s_gap[3] = {0}, s_agap[3] = {0};
         long n_win = 0;
         double g_disp[SIM_MAX_GROWTH][3], g_dyn[SIM_MAX_GROWTH][3], g_vel[SIM_MAX_GROWTH][3];
         long g_n[SIM_MAX_GROWTH];
@@ -266,6 +266,8 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
                     s_arel[i] += ear[i] * ear[i];
                     const double gp = tr.vel_body1_mps[i] - tr.vel_rel_body1_mps[i];
                     s_gap[i] += gp * gp;
+                    const double ag = tr.acc_body1_mps2[i] - tr.acc_rel_body1_mps2[i];
+                    s_agap[i] += ag * ag;
                     s_vsig[i] += out.vel_sigma_mps[i];
                 }
                 ++n_win;
@@ -298,6 +300,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             res->vel_rel_rms_mps[i] += sqrt(s_vrel[i] / nw);
             res->acc_rel_rms_mps2[i] += sqrt(s_arel[i] / nw);
             res->vel_rel_gap_rms_mps[i] += sqrt(s_gap[i] / nw);
+            res->acc_rel_gap_rms_mps2[i] += sqrt(s_agap[i] / nw);
             res->disp_sigma_m[i] += s_dsig[i] / nw;
             res->vel_sigma_mps[i] += s_vsig[i] / nw;
         }
@@ -348,6 +351,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         res->vel_rel_rms_mps[i] /= nr;
         res->acc_rel_rms_mps2[i] /= nr;
         res->vel_rel_gap_rms_mps[i] /= nr;
+        res->acc_rel_gap_rms_mps2[i] /= nr;
         res->disp_sigma_m[i] /= nr;
         res->vel_sigma_mps[i] /= nr;
         res->ds_floor_m[i] /= nr;
@@ -395,6 +399,7 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
     json_v3(f, "vel_rel_rms_mps", r->vel_rel_rms_mps, 0);
     json_v3(f, "acc_rel_rms_mps2", r->acc_rel_rms_mps2, 0);
     json_v3(f, "vel_rel_gap_rms_mps", r->vel_rel_gap_rms_mps, 0);
+    json_v3(f, "acc_rel_gap_rms_mps2", r->acc_rel_gap_rms_mps2, 0);
     json_v3(f, "disp_sigma_m", r->disp_sigma_m, 0);
     json_v3(f, "vel_sigma_mps", r->vel_sigma_mps, 0);
     json_v3(f, "ds_floor_m", r->ds_floor_m, 0);

@@ -62,6 +62,7 @@ typedef struct {
     double vel_rel_rms_mps[3], acc_rel_rms_mps2[3]; /**< airframe-relative outputs' errors */
     double vel_rel_gap_rms_mps[3]; /**< truth: RMS of eq. 8.2's velocity minus the
                                         airframe-relative one (how much they differ) */
+    double acc_rel_gap_rms_mps2[3]; /**< the same for the acceleration */
     double disp_sigma_m[3];      /**< mean filter 1-sigma of disp over the window */
     double vel_sigma_mps[3];
     double ds_floor_m[3];        /**< mean |DS systematic| in IMU1 axes */
