@@ -207,6 +207,15 @@ static void print_table(const sim_run_config_t *rc, const sim_run_result_t *r)
            fmax(r->gyro_bias_sigma_degph[1][0], r->gyro_bias_sigma_degph[1][2]));
     printf("  %-58s %10.3f  %s\n", "mean NEES (6 dof) in [3, 12]", r->nees_mean,
            pf(r->nees_mean >= 3.0 && r->nees_mean <= 12.0));
+    {
+        const char *nm[VPMS_N_SENSORS] = {"IMU1", "IMU2", "DS", "NS"};
+        printf("  health (run 0): ");
+        for (int k = 0; k < VPMS_N_SENSORS; ++k) {
+            const vpms_sensor_health_t *h = &r->health[k];
+            printf("%s %u ok, %u range, %u gate, %u missing%s", nm[k], h->accepted, h->rejected_range,
+                   h->rejected_gate, h->missing, k + 1 < VPMS_N_SENSORS ? "; " : "\n");
+        }
+    }
     if (r->step_errors != 0u) {
         printf("  note: %u tick(s) returned %s\n", r->step_errors, vpms_status_str(r->first_error));
     }
