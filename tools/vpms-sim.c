@@ -268,6 +268,10 @@ int main(int argc, char **argv)
         }
         ++i; /* cli_prescan: every other option has its value */
         if (strcmp(a, "--scenario") == 0 || strcmp(a, "--preset") == 0) {
+            if (rc.preset == &g_custom) {
+                fprintf(stderr, "vpms-sim: --scenario must come before the motion options\n");
+                return 2;
+            }
             rc.preset = sim_preset_find(v);
             if (rc.preset == NULL) {
                 fprintf(stderr, "vpms-sim: unknown scenario '%s' (paper, tactical, flight)\n", v);
