@@ -63,6 +63,7 @@ static const cli_opt_t OPTS[] = {
     {"--ns-pos-rate", "HZ", "1..1000, divides 1e6", "NS position fix rate"},
     {"--ns-latency-ms", "MS", "0..400", "NS delivery latency"},
     {"--ns-jitter-us", "US", ">= 0", "NS time-stamp error sigma"},
+    {"--no-imu1-vib", NULL, NULL, "IMU1 rigid with the NS (no flex at all)"},
     {"--ns-carry", "MODE", "ns|imu1|blend|mount; default blend", "filter: how the NS attitude is carried between its samples"},
     {"--att-lever", "RAD", "0..0.1", "filter: carried NS attitude sigma times the lever arms"},
     {"--fault", "KIND:T0:DUR[:ARG]", "s; repeatable, kinds below", "inject a fault into the sample stream (not with --lcm)"},
@@ -206,6 +207,15 @@ static void print_table(const sim_run_config_t *rc, const sim_run_result_t *r)
            fmax(r->gyro_bias_sigma_degph[1][0], r->gyro_bias_sigma_degph[1][2]));
     printf("  %-58s %10.3f  %s\n", "mean NEES (6 dof) in [3, 12]", r->nees_mean,
            pf(r->nees_mean >= 3.0 && r->nees_mean <= 12.0));
+    {
+        const char *nm[VPMS_N_SENSORS] = {"IMU1", "IMU2", "DS", "NS"};
+        printf("  health (run 0): ");
+        for (int k = 0; k < VPMS_N_SENSORS; ++k) {
+            const vpms_sensor_health_t *h = &r->health[k];
+            printf("%s %u ok, %u range, %u gate, %u missing%s", nm[k], h->accepted, h->rejected_range,
+                   h->rejected_gate, h->missing, k + 1 < VPMS_N_SENSORS ? "; " : "\n");
+        }
+    }
     if (r->step_errors != 0u) {
         printf("  note: %u tick(s) returned %s\n", r->step_errors, vpms_status_str(r->first_error));
     }
@@ -242,12 +252,26 @@ int main(int argc, char **argv)
             quiet = 1;
             continue;
         }
+        if (strcmp(a, "--no-imu1-vib") == 0) { /* IMU1 rigid with the NS (no flex) */
+            sim_preset_t *c = custom(&rc);
+            memset(&c->vib_imu1, 0, sizeof c->vib_imu1);
+            c->vib_imu1.band_lo_hz = 0.5;
+            c->vib_imu1.band_hi_hz = 20.0;
+            c->vib_imu1.shape_f0_hz = 5.0;
+            c->vib_imu1.shape_zeta = 0.3;
+            memset(&c->flex, 0, sizeof c->flex);
+            continue;
+        }
         if (strcmp(a, "--no-truth") == 0) { /* --lcm: sensors only */
             truth = 0;
             continue;
         }
         ++i; /* cli_prescan: every other option has its value */
         if (strcmp(a, "--scenario") == 0 || strcmp(a, "--preset") == 0) {
+            if (rc.preset == &g_custom) {
+                fprintf(stderr, "vpms-sim: --scenario must come before the motion options\n");
+                return 2;
+            }
             rc.preset = sim_preset_find(v);
             if (rc.preset == NULL) {
                 fprintf(stderr, "vpms-sim: unknown scenario '%s' (paper, tactical, flight)\n", v);
