@@ -43,7 +43,7 @@ FUZZ_DIR     := $(BUILD)/fuzz
 FUZZ_ALL     := $(patsubst test/fuzz/%.c,%,$(sort $(wildcard test/fuzz/fuzz_*.c)))
 FUZZ_TARGETS ?= $(FUZZ_ALL)
 FUZZ_BINS    := $(FUZZ_ALL:%=$(FUZZ_DIR)/%)
-FUZZ_SIM     := tools/sim/scenario.c tools/sim/traj.c tools/sim/rng.c
+FUZZ_SIM     := $(sort $(wildcard tools/sim/*.c))
 FUZZ_CPP     := $(HOST_CPPFLAGS)
 
 $(FUZZ_DIR)/fuzz_can: test/fuzz/fuzz_can.c $(CORE_SRCS) $(HDRS)

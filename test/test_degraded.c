@@ -1,8 +1,8 @@
 /* Degraded paths of the modules below the system layer (issue 10, coverage):
- * every configuration check at its boundary (the limit accepted, the next
- * double beyond it and NaN rejected, the field named), and the error returns of
- * the UD filter, the mechanisation, geodesy and the high-pass for NULL, size,
- * non-finite and out-of-range arguments, each with the state left untouched. */
+ * the error returns of the UD filter, the mechanisation, geodesy, the
+ * high-pass, the CAN codec and the error models for NULL, size, non-finite and
+ * out-of-range arguments, each with the state left untouched. (The
+ * configuration's limits are tested row by row in test_config_table.c.) */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -19,130 +19,6 @@
 #include "vpms/mech.h"
 #include "vpms/ud.h"
 #include "vpms/vpms.h"
-
-/* ---- configuration: every double field at and beyond its limits --------------- */
-
-typedef struct {
-    const char *name;
-    size_t off;
-    double lo, hi;
-} dfield_t;
-
-#define IMU_FIELDS(i)                                                                            \
-    { "imu[" #i "].gyro_bias_sigma_rad_s", offsetof(vpms_config_t, imu[i].gyro_bias_sigma_rad_s), 0.0, 1e-1 }, \
-    { "imu[" #i "].gyro_arw_rad_s_rthz", offsetof(vpms_config_t, imu[i].gyro_arw_rad_s_rthz), 0.0, 1e-1 },     \
-    { "imu[" #i "].gyro_markov_sigma_rad_s", offsetof(vpms_config_t, imu[i].gyro_markov_sigma_rad_s), 0.0, 1e-1 }, \
-    { "imu[" #i "].gyro_markov_tau_s", offsetof(vpms_config_t, imu[i].gyro_markov_tau_s), 1e-3, 1e7 },          \
-    { "imu[" #i "].gyro_scale_sigma", offsetof(vpms_config_t, imu[i].gyro_scale_sigma), 0.0, 0.1 },             \
-    { "imu[" #i "].gyro_mis_sigma_rad", offsetof(vpms_config_t, imu[i].gyro_mis_sigma_rad), 0.0, 0.1 },         \
-    { "imu[" #i "].acc_bias_sigma_mps2", offsetof(vpms_config_t, imu[i].acc_bias_sigma_mps2), 0.0, 10.0 },      \
-    { "imu[" #i "].acc_vrw_mps2_rthz", offsetof(vpms_config_t, imu[i].acc_vrw_mps2_rthz), 0.0, 10.0 },          \
-    { "imu[" #i "].acc_markov_sigma_mps2", offsetof(vpms_config_t, imu[i].acc_markov_sigma_mps2), 0.0, 10.0 },  \
-    { "imu[" #i "].acc_markov_tau_s", offsetof(vpms_config_t, imu[i].acc_markov_tau_s), 1e-3, 1e7 },            \
-    { "imu[" #i "].acc_scale_sigma", offsetof(vpms_config_t, imu[i].acc_scale_sigma), 0.0, 0.1 },               \
-    { "imu[" #i "].acc_mis_sigma_rad", offsetof(vpms_config_t, imu[i].acc_mis_sigma_rad), 0.0, 0.1 },           \
-    { "imu[" #i "].max_rate_rad_s", offsetof(vpms_config_t, imu[i].max_rate_rad_s), 1e-3,                       \
-      0.9 * VPMS_MECH_OMEGA_LIMIT_RAD_S },                                                                      \
-    { "imu[" #i "].max_specific_force_mps2", offsetof(vpms_config_t, imu[i].max_specific_force_mps2), 1.0,      \
-      0.9 * VPMS_MECH_ACCEL_LIMIT_M_S2 },                                                                       \
-    { "init[" #i "].theta_sigma_rad", offsetof(vpms_config_t, init[i].theta_sigma_rad), 1e-9, 1.0 },            \
-    { "init[" #i "].du_sigma_mps", offsetof(vpms_config_t, init[i].du_sigma_mps), 1e-9, 1e3 },                  \
-    { "init[" #i "].dr_sigma_m", offsetof(vpms_config_t, init[i].dr_sigma_m), 1e-9, 1e5 }
-
-static const dfield_t k_dfields[] = {
-    { "r_k1_ns_m", offsetof(vpms_config_t, r_k1_ns_m[0]), -100.0, 100.0 },
-    { "r_k1_ns_m", offsetof(vpms_config_t, r_k1_ns_m[1]), -100.0, 100.0 },
-    { "r_k1_ns_m", offsetof(vpms_config_t, r_k1_ns_m[2]), -100.0, 100.0 },
-    { "gate_nis", offsetof(vpms_config_t, gate_nis), 1.0, 1e12 },
-    { "hp_corner_hz", offsetof(vpms_config_t, hp_corner_hz), 1e-4, 250.0 }, /* 0.25 x 1000 Hz */
-    IMU_FIELDS(0),
-    IMU_FIELDS(1),
-    { "ds.bias_sigma_m", offsetof(vpms_config_t, ds.bias_sigma_m), 0.0, 10.0 },
-    { "ds.white_sigma_m", offsetof(vpms_config_t, ds.white_sigma_m), 1e-6, 10.0 },
-    { "ds.markov_sigma_m", offsetof(vpms_config_t, ds.markov_sigma_m), 0.0, 10.0 },
-    { "ds.markov_tau_s", offsetof(vpms_config_t, ds.markov_tau_s), 1e-3, 1e7 },
-    { "ds.scale_sigma", offsetof(vpms_config_t, ds.scale_sigma), 0.0, 0.1 },
-    { "ds.mis_sigma_rad", offsetof(vpms_config_t, ds.mis_sigma_rad), 0.0, 0.1 },
-    { "ds.max_range_m", offsetof(vpms_config_t, ds.max_range_m), 0.1, 1e3 },
-    { "ns.position_sigma_m", offsetof(vpms_config_t, ns.position_sigma_m), 0.0, 1e3 },
-    { "ns.lever_sigma_m", offsetof(vpms_config_t, ns.lever_sigma_m), 0.0, 10.0 },
-    { "ns.virtual_sigma_m", offsetof(vpms_config_t, ns.virtual_sigma_m), 1e-6, 10.0 },
-    { "ns.max_age_s", offsetof(vpms_config_t, ns.max_age_s), 1e-3, 10.0 },
-    { "ns.attitude_sigma_rad", offsetof(vpms_config_t, ns.attitude_sigma_rad), 0.0, 0.1 },
-};
-
-static void set_d(vpms_config_t *c, size_t off, double v)
-{
-    memcpy((unsigned char *)c + off, &v, sizeof v);
-}
-
-static void expect_bad(const vpms_config_t *c, const char *name)
-{
-    const char *bad = NULL;
-    assert_int_equal(vpms_config_validate(c, &bad), VPMS_E_CONFIG);
-    assert_non_null(bad);
-    assert_string_equal(bad, name);
-}
-
-static void test_config_double_limits(void **state)
-{
-    (void)state;
-    vpms_config_t c0;
-    vpms_config_default(&c0);
-    const char *bad = "x";
-    assert_int_equal(vpms_config_validate(&c0, &bad), VPMS_OK);
-    assert_null(bad);
-    for (size_t k = 0; k < sizeof k_dfields / sizeof k_dfields[0]; ++k) {
-        const dfield_t *f = &k_dfields[k];
-        vpms_config_t c = c0;
-        set_d(&c, f->off, f->lo); /* both limits are accepted */
-        assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
-        set_d(&c, f->off, f->hi);
-        assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
-        set_d(&c, f->off, nextafter(f->lo, -INFINITY));
-        expect_bad(&c, f->name);
-        set_d(&c, f->off, nextafter(f->hi, INFINITY));
-        expect_bad(&c, f->name);
-        set_d(&c, f->off, NAN);
-        expect_bad(&c, f->name);
-        set_d(&c, f->off, -INFINITY);
-        expect_bad(&c, f->name);
-    }
-}
-
-static void test_config_integer_fields(void **state)
-{
-    (void)state;
-    vpms_config_t c0, c;
-    vpms_config_default(&c0);
-    assert_int_equal(vpms_config_validate(NULL, NULL), VPMS_E_NULL);
-    c = c0; c.t0_us = INT64_MIN / 4; expect_bad(&c, "t0_us");
-    c = c0; c.t0_us = INT64_MAX / 4; expect_bad(&c, "t0_us");
-    c = c0; c.t0_us = INT64_MAX / 4 - 1; assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
-    c = c0; c.imu_rate_hz = 40; expect_bad(&c, "imu_rate_hz");
-    c = c0; c.imu_rate_hz = 20000; expect_bad(&c, "imu_rate_hz");
-    c = c0; c.imu_rate_hz = 999; expect_bad(&c, "imu_rate_hz");          /* 1e6 % 999 != 0 */
-    c = c0; c.filter_divisor = 0; expect_bad(&c, "filter_divisor");
-    c = c0; c.filter_divisor = 1001; expect_bad(&c, "filter_divisor");
-    c = c0; c.ds_rate_hz = 0; expect_bad(&c, "ds_rate_hz");
-    c = c0; c.ds_rate_hz = 2000; expect_bad(&c, "ds_rate_hz");
-    c = c0; c.ds_rate_hz = 300; expect_bad(&c, "ds_rate_hz");            /* 1000 % 300 != 0 */
-    c = c0; c.ds_rate_hz = 200; expect_bad(&c, "ds_rate_hz");            /* 5 ticks, divisor 10 */
-    c = c0; c.ds_rate_hz = 50; assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
-    c = c0; c.ns_rate_hz = 0; expect_bad(&c, "ns_rate_hz");
-    c = c0; c.ns_rate_hz = 1001; expect_bad(&c, "ns_rate_hz");
-    c = c0; c.phi_order = 0; expect_bad(&c, "phi_order");
-    c = c0; c.phi_order = 7; expect_bad(&c, "phi_order");
-    c = c0; c.correction = (vpms_correction_t)2; expect_bad(&c, "correction");
-    c = c0; c.use_imu1 = 2; expect_bad(&c, "use_imu1");
-    c = c0; c.use_imu1 = -1; expect_bad(&c, "use_imu1");
-    /* the hp corner limit follows the IMU rate */
-    c = c0; c.imu_rate_hz = 100; c.filter_divisor = 1; c.ds_rate_hz = 100; c.ns_rate_hz = 10;
-    c.hp_corner_hz = 25.0; assert_int_equal(vpms_config_validate(&c, NULL), VPMS_OK);
-    c.hp_corner_hz = 25.5; expect_bad(&c, "hp_corner_hz");
-    /* default setters tolerate NULL */
-    vpms_config_default(NULL);
-}
 
 /* ---- UD filter error returns ---------------------------------------------------- */
 
@@ -620,8 +496,6 @@ static void test_errmodel_bad_arguments(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_config_double_limits),
-        cmocka_unit_test(test_config_integer_fields),
         cmocka_unit_test(test_ud_bad_arguments),
         cmocka_unit_test(test_ud_update_bad_arguments),
         cmocka_unit_test(test_mech_bad_arguments),

@@ -29,6 +29,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "sim/cfgwrite.h"
 #include "sim/cli.h"
 #include "sim/run.h"
 #include "can/can_sim.h"
@@ -37,17 +38,94 @@
 #include "lcm/lcm_stream.h"
 #endif
 
-static void usage(FILE *f)
+static const char *const PROG = "vpms-sim";
+static const char *const SYN = "[options]  (defaults: paper, seed 1, 300 s, 1 run, closed, out/)";
+static const char *const PURPOSE =
+    "The paper's scenario through the library: error CSVs and summary.json in DIR,\n"
+    "or the sensor stream on LCM (--lcm) or CAN (--can). Run i uses seed S+i.";
+static const cli_opt_t OPTS[] = {
+    {"--scenario", "NAME", "paper|tactical|flight; default paper", "sensor and vibration preset"},
+    {"--preset", "NAME", "paper|tactical", "same as --scenario"},
+    {"--seed", "S", "integer >= 0; default 1", "random seed of run 0"},
+    {"--duration", "T", "s, 1..1e6; default 300", "simulated time per run"},
+    {"--runs", "N", "1..100000; default 1", "Monte Carlo runs"},
+    {"--correction", "MODE", "closed|open; default closed", "filter correction (eq. 8.1)"},
+    {"--hp-corner", "HZ", "Hz, > 0; default 0.1", "dynamic-displacement high-pass corner"},
+    {"--out", "DIR", "directory; default out", "where the CSVs and summary.json go"},
+    {"--write-config", "FILE", "path", "write the scenario's vpms configuration (INI, vpms-config) and exit"},
+    {"--quiet", NULL, NULL, "no progress lines"},
+    {"--lcm", "URL", "LCM URL", "stream the sensors (and truth) over LCM instead"},
+    {"--speed", "X", ">= 0, x real time; 0 = as fast as possible; default 1", "--lcm pacing"},
+    {"--no-truth", NULL, NULL, "--lcm: sensors only, no truth messages"},
+    {"--can", "IFACE", "SocketCAN interface", "put the sensor frames on a CAN bus instead"},
+    {"--fault", "KIND:T0:DUR[:ARG]", "repeatable, up to 16; s; kinds listed below", "inject a sensor fault (issue 10; offline and --can)"},
+    {"--sched", "MODE", "step|split; default step", "vpms_step, or vpms_tick + vpms_epoch (the filter task right after each tick)"},
+    {"--fus-sine", "F:RX,RY,RZ[:LX,LY,LZ]", "Hz, deg, mm; up to 4", "rigid fuselage sinusoid (NS, IMU1, IMU2 together)"},
+    {"--fus-bb", "RX,RY,RZ[:LX,LY,LZ]", "deg, mm RMS", "broadband rigid fuselage vibration"},
+    {"--fus-band", "LO:HI", "Hz; default 0.5:30", "band of --fus-bb"},
+    {"--flex", "F:RX,RY,RZ", "Hz, deg", "extra IMU1 flex relative to the NS"},
+    {"--ns-rate", "HZ", "1..1000, divides 1e6", "NS sample (attitude) rate"},
+    {"--ns-pos-rate", "HZ", "1..1000, divides 1e6", "NS position fix rate"},
+    {"--ns-latency-ms", "MS", "0..400", "NS delivery latency"},
+    {"--ns-jitter-us", "US", ">= 0", "NS time-stamp error sigma"},
+    {"--ns-carry", "MODE", "ns|imu1|blend|mount; default blend", "filter: how the NS attitude is carried between its samples"},
+    {"--att-lever", "RAD", "0..0.1", "filter: carried NS attitude sigma times the lever arms"},
+    {NULL, NULL, NULL, NULL},
+};
+
+#define DEG2RAD (3.14159265358979323846 / 180.0)
+
+/* "F:A,B,C[:D,E,G]" (nf = 1) or "A,B,C[:D,E,G]" (nf = 0) */
+static int parse_vec(const char *v, int nf, double *f, double a[3], double b[3])
 {
-    fprintf(f,
-            "usage: vpms-sim [--scenario paper|tactical] [--seed S] [--duration T]\n"
-            "                [--runs N] [--correction closed|open] [--out DIR]\n"
-            "                [--hp-corner HZ] [--quiet] [--lcm URL [--speed X] [--no-truth]]\n"
-            "                [--can IFACE] [--fault KIND:T0:DUR[:ARG]]...\n"
-            "defaults: paper, seed 1, 300 s, 1 run, closed, out/; run i uses seed S+i\n");
-    sim_fault_help(f);
+    char tail[8];
+    int n;
+    b[0] = b[1] = b[2] = 0.0;
+    if (nf) {
+        n = sscanf(v, "%lf:%lf,%lf,%lf:%lf,%lf,%lf%7s", f, &a[0], &a[1], &a[2], &b[0], &b[1], &b[2],
+                   tail);
+        return (n == 4 || n == 7) && *f > 0.0;
+    }
+    n = sscanf(v, "%lf,%lf,%lf:%lf,%lf,%lf%7s", &a[0], &a[1], &a[2], &b[0], &b[1], &b[2], tail);
+    return n == 3 || n == 6;
 }
 
+/* the issue-12 options edit a copy of the chosen preset */
+static sim_preset_t g_custom;
+
+static sim_preset_t *custom(sim_run_config_t *rc)
+{
+    if (rc->preset != &g_custom) {
+        g_custom = *rc->preset;
+        rc->preset = &g_custom;
+    }
+    return &g_custom;
+}
+
+
+/* The configuration the scenario gives the filter, as a file for vpms-config
+ * and vpms-bench --config (a recording replayed as if from real hardware). */
+static int write_scenario_config(const sim_run_config_t *rc, const char *path)
+{
+    static sim_scenario_t sc;
+    static vpms_t sys;
+    vpms_config_t cfg;
+    const vpms_status_t st =
+        sim_scenario_setup(&sc, rc->preset, rc->seed, rc->hp_corner_hz, rc->correction, &cfg, &sys);
+    if (st != VPMS_OK) {
+        fprintf(stderr, "%s: set-up failed: %s\n", PROG, vpms_status_str(st));
+        return 1;
+    }
+    FILE *f = strcmp(path, "-") == 0 ? stdout : fopen(path, "w");
+    char title[160];
+    snprintf(title, sizeof title, "vpms-sim --scenario %s --seed %llu", rc->preset->name,
+             (unsigned long long)rc->seed);
+    if (f == NULL || cfgfile_write(f, &cfg, title) != 0 || (f != stdout && fclose(f) != 0)) {
+        fprintf(stderr, "%s: cannot write %s\n", PROG, path);
+        return 1;
+    }
+    return 0;
+}
 
 static double vmax3(const double v[3])
 {
@@ -149,11 +227,23 @@ int main(int argc, char **argv)
     int truth = 1;
     static sim_fault_t faults[SIM_MAX_FAULTS];
     unsigned n_faults = 0;
+    const char *write_config = NULL;
+    for (int i = 1; i < argc; ++i) { /* --help also lists the fault kinds */
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            cli_print_help(stdout, PROG, SYN, PURPOSE, OPTS);
+            sim_fault_help(stdout);
+            return 0;
+        }
+    }
+    const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
+    if (pre >= 0) {
+        return pre;
+    }
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
         unsigned long long u;
-        double d;
+        double d, r3[3], l3[3];
         if (strcmp(a, "--quiet") == 0) {
             quiet = 1;
             continue;
@@ -162,20 +252,11 @@ int main(int argc, char **argv)
             truth = 0;
             continue;
         }
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            usage(stdout);
-            return 0;
-        }
-        if (v == NULL) {
-            fprintf(stderr, "vpms-sim: %s needs a value\n", a);
-            usage(stderr);
-            return 2;
-        }
-        ++i;
+        ++i; /* cli_prescan: every other option has its value */
         if (strcmp(a, "--scenario") == 0 || strcmp(a, "--preset") == 0) {
             rc.preset = sim_preset_find(v);
             if (rc.preset == NULL) {
-                fprintf(stderr, "vpms-sim: unknown scenario '%s' (paper, tactical)\n", v);
+                fprintf(stderr, "vpms-sim: unknown scenario '%s' (paper, tactical, flight)\n", v);
                 return 2;
             }
         } else if (strcmp(a, "--seed") == 0 && cli_parse_u64(v, &u)) {
@@ -190,6 +271,8 @@ int main(int argc, char **argv)
             rc.correction = VPMS_CLOSED_LOOP;
         } else if (strcmp(a, "--correction") == 0 && strcmp(v, "open") == 0) {
             rc.correction = VPMS_OPEN_LOOP;
+        } else if (strcmp(a, "--write-config") == 0) {
+            write_config = v;
         } else if (strcmp(a, "--out") == 0) {
             out_dir = v;
         } else if (strcmp(a, "--lcm") == 0) {
@@ -209,11 +292,68 @@ int main(int argc, char **argv)
             can_iface = v;
         } else if (strcmp(a, "--speed") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
             speed = d;
+        } else if (strcmp(a, "--fus-sine") == 0 && parse_vec(v, 1, &d, r3, l3) &&
+                   (rc.preset != &g_custom || g_custom.fus.n_sines < 4u)) {
+            sim_preset_t *c = custom(&rc);
+            sim_mode_t *m = &c->fus.sines[c->fus.n_sines++];
+            m->freq_hz = d;
+            for (int k = 0; k < 3; ++k) {
+                m->ang_amp_rad[k] = r3[k] * DEG2RAD;
+                m->lin_amp_m[k] = l3[k] * 1e-3;
+            }
+        } else if (strcmp(a, "--fus-bb") == 0 && parse_vec(v, 0, &d, r3, l3)) {
+            sim_preset_t *c = custom(&rc);
+            for (int k = 0; k < 3; ++k) {
+                c->fus.bb_rot_rms_rad[k] = r3[k] * DEG2RAD;
+                c->fus.bb_lin_rms_m[k] = l3[k] * 1e-3;
+            }
+            c->fus.bb_terms = SIM_FUS_BB_MAX;
+            if (!(c->fus.bb_hi_hz > 0.0)) {
+                c->fus.bb_lo_hz = 0.5;
+                c->fus.bb_hi_hz = 30.0;
+            }
+        } else if (strcmp(a, "--fus-band") == 0 && sscanf(v, "%lf:%lf", &r3[0], &r3[1]) == 2 &&
+                   r3[0] > 0.0 && r3[1] > r3[0]) {
+            sim_preset_t *c = custom(&rc);
+            c->fus.bb_lo_hz = r3[0];
+            c->fus.bb_hi_hz = r3[1];
+        } else if (strcmp(a, "--flex") == 0 && parse_vec(v, 1, &d, r3, l3)) {
+            sim_preset_t *c = custom(&rc);
+            c->flex.freq_hz = d;
+            for (int k = 0; k < 3; ++k) {
+                c->flex.ang_amp_rad[k] = r3[k] * DEG2RAD;
+                c->flex.lin_amp_m[k] = l3[k] * 1e-3;
+            }
+        } else if (strcmp(a, "--ns-rate") == 0 && cli_parse_u64(v, &u) && u >= 1u && u <= 1000u &&
+                   1000000u % u == 0u) {
+            custom(&rc)->ns_rate_hz = (uint32_t)u;
+        } else if (strcmp(a, "--ns-pos-rate") == 0 && cli_parse_u64(v, &u) && u >= 1u &&
+                   u <= 1000u && 1000000u % u == 0u) {
+            custom(&rc)->ns_pos_rate_hz = (uint32_t)u;
+        } else if (strcmp(a, "--ns-latency-ms") == 0 && cli_parse_double(v, &d) && d >= 0.0 &&
+                   d <= 400.0) {
+            custom(&rc)->ns_latency_us = (int64_t)llround(d * 1000.0);
+        } else if (strcmp(a, "--ns-carry") == 0 &&
+                   (strcmp(v, "ns") == 0 || strcmp(v, "imu1") == 0 || strcmp(v, "blend") == 0 ||
+                    strcmp(v, "mount") == 0)) {
+            custom(&rc)->ns.attitude_carry = strcmp(v, "ns") == 0     ? 0
+                                             : strcmp(v, "imu1") == 0 ? 1
+                                             : strcmp(v, "blend") == 0 ? 2
+                                                                       : 3;
+        } else if (strcmp(a, "--att-lever") == 0 && cli_parse_double(v, &d) && d >= 0.0 && d <= 0.1) {
+            custom(&rc)->ns.att_lever_sigma_rad = d;
+        } else if (strcmp(a, "--ns-jitter-us") == 0 && cli_parse_double(v, &d) && d >= 0.0) {
+            custom(&rc)->ns_jitter_us = d;
+        } else if (strcmp(a, "--sched") == 0 && strcmp(v, "step") == 0) {
+            rc.split = 0;
+        } else if (strcmp(a, "--sched") == 0 && strcmp(v, "split") == 0) {
+            rc.split = 1;
         } else {
-            fprintf(stderr, "vpms-sim: bad option or value: %s %s\n", a, v);
-            usage(stderr);
-            return 2;
+            return cli_bad_opt(PROG, OPTS, a, v);
         }
+    }
+    if (write_config != NULL) {
+        return write_scenario_config(&rc, write_config);
     }
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
     rc.faults = faults;

@@ -1,7 +1,7 @@
 /**
  * @file run.h
  * @brief Monte Carlo driver of the scenario: the library fed through the
- *        simulated HAL (port/sim), errors against the truth, statistics.
+ *        simulated HAL (tools/sim/sim_port), errors against the truth, statistics.
  *
  * Run i uses seed sim_run_seed(seed, i) = seed + i. Statistics:
  *  - "last window" = the last `stat_window_s` (default 50 s) of each run,
@@ -38,6 +38,9 @@ typedef struct {
     unsigned runs;
     double duration_s;
     vpms_correction_t correction;
+    int split;                   /**< split scheduling: vpms_run_tick_split, then
+                                      vpms_epoch right after (the filter task
+                                      finishing within the tick) */
     double hp_corner_hz;         /**< dynamic-displacement corner (core and truth) */
     double stat_window_s;        /**< default 50 */
     FILE *errors_csv;            /**< run 0 errors at every filter update, or NULL */
@@ -56,6 +59,9 @@ typedef struct {
 
 typedef struct {
     double disp_rms_m[3], dyn_disp_rms_m[3], vel_rms_mps[3], acc_rms_mps2[3];
+    double vel_rel_rms_mps[3], acc_rel_rms_mps2[3]; /**< airframe-relative outputs' errors */
+    double vel_rel_gap_rms_mps[3]; /**< truth: RMS of eq. 8.2's velocity minus the
+                                        airframe-relative one (how much they differ) */
     double disp_sigma_m[3];      /**< mean filter 1-sigma of disp over the window */
     double vel_sigma_mps[3];
     double ds_floor_m[3];        /**< mean |DS systematic| in IMU1 axes */
@@ -74,6 +80,7 @@ typedef struct {
     vpms_status_t first_error;   /**< first non-OK status (VPMS_OK if none) */
     vpms_sensor_health_t health[VPMS_N_SENSORS]; /**< run 0, at the end */
     uint64_t fault_injected[SIM_MAX_FAULTS];     /**< run 0: samples each fault hit */
+    vpms_config_t config0;       /**< the configuration of run 0 (echoed in summary.json) */
 } sim_run_result_t;
 
 /** NEES e^T P^-1 e of a 6-vector with a 6x6 symmetric positive definite P
