@@ -67,10 +67,13 @@ static void track_truth(const vpms_output_t *out, int64_t k, int64_t n_ticks, in
         g_err2[0] = g_err2[1] = g_err2[2] = 0.0;
         g_err_n = 0;
     }
-    if (sim_truth_tick(&g_sc, k * per, &tr) != VPMS_OK) {
+    /* only the last second: the real-time consumer pays nothing before it (the
+     * truth's displacement is closed form; its high-pass, unused here, then
+     * starts late) */
+    if ((n_ticks - k) * per >= 1000000 || sim_truth_tick(&g_sc, k * per, &tr) != VPMS_OK) {
         return;
     }
-    if ((n_ticks - k) * per < 1000000) {
+    {
         for (int i = 0; i < 3; ++i) {
             const double e = out->disp_body1_m[i] - tr.disp_body1_m[i];
             g_err2[i] += e * e;
