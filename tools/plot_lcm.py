@@ -73,7 +73,10 @@ ERRORS_HEADER = (
     "disp_sigma_x_m,disp_sigma_y_m,disp_sigma_z_m,"
     "vel_sigma_x_mps,vel_sigma_y_mps,vel_sigma_z_mps,"
     "acc_sigma_x_mps2,acc_sigma_y_mps2,acc_sigma_z_mps2,"
-    "disp_true_x_m,disp_true_y_m,disp_true_z_m,nees")
+    "disp_true_x_m,disp_true_y_m,disp_true_z_m,nees,"
+    "vel_rel_err_x_mps,vel_rel_err_y_mps,vel_rel_err_z_mps,"
+    "acc_rel_err_x_mps2,acc_rel_err_y_mps2,acc_rel_err_z_mps2,"
+    "vel_rel_true_x_mps,vel_rel_true_y_mps,vel_rel_true_z_mps")
 ESTIMATES_HEADER = "t_s" + "".join(
     "".join(",imu%d_%s_%s_%s_%s" % (i, q, w, c, u) for w in ("est", "true", "sigma") for c in XYZ)
     for i in (1, 2) for q, u in (("gyro", "degph"), ("acc", "mps2")))
@@ -181,9 +184,12 @@ def derive_rows(rows, every, est_every):
             ev = [o.vel_body1_mps[i] - tr.vel_body1_mps[i] for i in range(3)]
             ea = [o.acc_body1_mps2[i] - tr.acc_body1_mps2[i] for i in range(3)]
             nees = nees6(ed + ev, o.dispvel_cov)
+            evr = [o.vel_rel_body1_mps[i] - tr.vel_rel_body1_mps[i] for i in range(3)]
+            ear = [o.acc_rel_body1_mps2[i] - tr.acc_rel_body1_mps2[i] for i in range(3)]
             errs.append([g(t_s)] + v3(ed) + v3(ey) + v3(ev) + v3(ea)
                         + v3(o.disp_sigma_m) + v3(o.vel_sigma_mps) + v3(o.acc_sigma_mps2)
-                        + v3(tr.disp_body1_m) + [g(-1.0 if nees is None else nees)])
+                        + v3(tr.disp_body1_m) + [g(-1.0 if nees is None else nees)]
+                        + v3(evr) + v3(ear) + v3(tr.vel_rel_body1_mps))
         if o.tick % est_every == 0 and filt is not None:
             row = [g(t_s)]
             for i in range(2):
