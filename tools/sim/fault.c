@@ -225,9 +225,28 @@ static const double k_dir[3] = { 0.57735026918962576, 0.57735026918962576, 0.577
 /* Bounded re-reads: a dropped sample makes the wrapper read the next one. */
 #define FAULT_READ_GUARD 4096
 
+/* With a clock step, a sensor delivers a sample when it is due in TRUE time,
+ * whatever the library's tick grid asks for: once the library has moved its
+ * grid to the stepped clock, its poll's limit is in the sensors' clock (ahead
+ * of or behind true time), and the simulator's port, which compares true
+ * times, would hand out future samples or hold back due ones. */
+static int64_t real_due(const sim_fault_hal_t *fh, int64_t up_to_us)
+{
+    int clock = 0;
+    for (unsigned j = 0; j < fh->n; ++j) {
+        clock |= fh->f[j].kind == SIM_FAULT_CLOCK_STEP;
+    }
+    if (!clock || fh->inner.now_us == NULL || fh->preset == NULL || fh->preset->imu_rate_hz == 0u) {
+        return up_to_us;
+    }
+    const int64_t per = 1000000 / (int64_t)fh->preset->imu_rate_hz;
+    return fh->inner.now_us(fh->inner.ctx) + (per - per / 2) - 1;
+}
+
 static vpms_status_t read_imu_cb(void *ctx, int which, int64_t up_to_us, vpms_imu_sample_t *s)
 {
     sim_fault_hal_t *fh = ctx;
+    up_to_us = real_due(fh, up_to_us);
     if (fh->inner.read_imu == NULL) {
         return VPMS_E_EMPTY;
     }
@@ -281,6 +300,7 @@ static vpms_status_t read_imu_cb(void *ctx, int which, int64_t up_to_us, vpms_im
 static vpms_status_t read_ds_cb(void *ctx, int64_t up_to_us, vpms_ds_sample_t *s)
 {
     sim_fault_hal_t *fh = ctx;
+    up_to_us = real_due(fh, up_to_us);
     if (fh->inner.read_ds == NULL) {
         return VPMS_E_EMPTY;
     }
@@ -327,6 +347,7 @@ static vpms_status_t read_ds_cb(void *ctx, int64_t up_to_us, vpms_ds_sample_t *s
 static vpms_status_t read_ns_cb(void *ctx, int64_t up_to_us, vpms_ns_sample_t *s)
 {
     sim_fault_hal_t *fh = ctx;
+    up_to_us = real_due(fh, up_to_us);
     if (fh->inner.read_ns == NULL) {
         return VPMS_E_EMPTY;
     }
