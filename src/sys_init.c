@@ -65,6 +65,41 @@ vpms_status_t (vpms_init)(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_
     if (!nav_init_in_range(init2) || (cfg->use_imu1 && !nav_init_in_range(init1))) {
         return VPMS_E_RANGE;
     }
+    vpms_mech_config_t mc;
+    (void)vpms_mech_config_default(&mc);
+    mc.rate_hz = (double)cfg->imu_rate_hz;
+    /* The sensor range is checked at push (cfg.imu[].max_*, validated to stay
+     * below 90 % of the mechanisation's limits); the mechanisation gets its
+     * hard limits, so a corrected in-range sample is never refused there. */
+    mc.omega_max_rad_s = VPMS_MECH_OMEGA_LIMIT_RAD_S;
+    mc.accel_max_m_s2 = VPMS_MECH_ACCEL_LIMIT_M_S2;
+    /* What the parts check themselves (e.g. the gravity model's domain for an
+     * initial position), tried on scratch copies first: a failure must leave
+     * the caller's object untouched (a running system stays running). */
+    {
+        vpms_mech_t m_try;
+        vpms_em_model_t em_try;
+        vpms_hp2_t hp_try;
+        for (int i = 0; i < VPMS_N_IMU; ++i) {
+            const vpms_nav_init_t *in = (i == VPMS_IMU1) ? init1 : init2;
+            if (i == VPMS_IMU1 && !cfg->use_imu1) {
+                continue;
+            }
+            vpms_status_t st = vpms_mech_init(&m_try, &mc, in->r_ecef_m, in->u_ecef_mps,
+                                              CM3(in->a_body_to_ecef));
+            if (st == VPMS_OK) {
+                st = vpms_em_model_init(&em_try, (i == VPMS_IMU1) ? VPMS_EM_IMU1 : VPMS_EM_IMU2,
+                                        &cfg->imu[i], &cfg->ds, &cfg->ns, &cfg->init[i]);
+            }
+            if (st != VPMS_OK) {
+                return st;
+            }
+        }
+        vpms_status_t st = vpms_hp2_init(&hp_try, cfg->hp_corner_hz, (double)cfg->imu_rate_hz);
+        if (st != VPMS_OK) {
+            return st;
+        }
+    }
     /* Every argument is checked: only now is the caller's object written. (A
      * failure below would be an internal inconsistency; it leaves the object
      * cleared, not half built.) */
@@ -72,20 +107,11 @@ vpms_status_t (vpms_init)(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_
     memset(s, 0, sizeof *s);
     s->cfg = *cfg;
     s->period_us = 1000000 / (int64_t)cfg->imu_rate_hz;
-
-    vpms_mech_config_t mc;
-    (void)vpms_mech_config_default(&mc);
-    mc.rate_hz = (double)cfg->imu_rate_hz;
     for (int i = 0; i < VPMS_N_IMU; ++i) {
         const vpms_nav_init_t *in = (i == VPMS_IMU1) ? init1 : init2;
         if (i == VPMS_IMU1 && !cfg->use_imu1) {
             continue;
         }
-        /* The sensor range is checked at push (cfg.imu[].max_*, validated to stay
-         * below 90 % of the mechanisation's limits); the mechanisation gets its
-         * hard limits, so a corrected in-range sample is never refused there. */
-        mc.omega_max_rad_s = VPMS_MECH_OMEGA_LIMIT_RAD_S;
-        mc.accel_max_m_s2 = VPMS_MECH_ACCEL_LIMIT_M_S2;
         vpms_status_t st = vpms_mech_init(&s->mech[i], &mc, in->r_ecef_m, in->u_ecef_mps,
                                           CM3(in->a_body_to_ecef));
         if (st == VPMS_OK) {

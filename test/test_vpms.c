@@ -322,6 +322,13 @@ static void test_bad_samples_rejected_and_counted(void **state)
     bad_init.a_body_to_ecef[1][1] *= 1.5;
     assert_int_equal(vpms_init(&g_sys, &cfg, &g_sc.nav_init[0], &bad_init), VPMS_E_RANGE);
     assert_memory_equal(&before, &g_sys, sizeof before);
+    /* a position inside the radius bounds that the mechanisation's gravity
+     * model refuses (ECEF z = 0 at this latitude: ~2000 km under the surface,
+     * fuzz finding init-range-wipes-system): refused, nothing written */
+    vpms_nav_init_t deep = g_sc.nav_init[0];
+    deep.r_ecef_m[2] = 0.0;
+    assert_int_equal(vpms_init(&g_sys, &cfg, &deep, &g_sc.nav_init[1]), VPMS_E_RANGE);
+    assert_memory_equal(&before, &g_sys, sizeof before);
     bad = good;
     bad.t_us = 1000;
     bad.w_body_rad_s[1] = NAN;
