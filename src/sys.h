@@ -229,12 +229,6 @@ static inline int64_t sys_tick_time_us(const struct vpms_sys *s, uint64_t k)
     return s->cfg.t0_us + (int64_t)k * s->period_us;
 }
 
-/* Length of one filter interval, s. */
-static inline double sys_filter_step_s(const struct vpms_sys *s)
-{
-    return (double)s->cfg.filter_divisor / (double)s->cfg.imu_rate_hz;
-}
-
 /* Whether filter `which` exists in this configuration. */
 static inline int sys_has_imu(const struct vpms_sys *s, int which)
 {
