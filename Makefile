@@ -88,7 +88,13 @@ deps:
 # mk/*.mk (included at the end) extend check without editing this rule:
 #   CHECK_BUILD += targets built before the tests run
 #   CHECK_RUN   += cmocka binaries or *.sh scripts for tools/run-tests.sh
+# The work runs in a sub-make: its Makefile is read after deps installed the
+# packages, so conditionals on them (mk/faults.mk: clang -> fuzz-build) see them.
 check: deps
+	@$(MAKE) --no-print-directory check-installed
+
+.PHONY: check-installed
+check-installed:
 	@$(MAKE) --no-print-directory cross
 	@$(MAKE) --no-print-directory tests lcm-tests can-dbc-check can-vm $(CHECK_BUILD)
 	@BUILD=$(BUILD) sh tools/run-tests.sh $(TESTS) $(LCM_TESTS) $(LCM_SCRIPTS) test/can/qemu-test.sh $(CHECK_RUN)

@@ -46,18 +46,30 @@ FUZZ_BINS    := $(FUZZ_ALL:%=$(FUZZ_DIR)/%)
 FUZZ_SIM     := $(filter-out tools/sim/sim_port.c tools/sim/run.c tools/sim/cli.c tools/sim/cfgwrite.c tools/sim/fault.c,$(sort $(wildcard tools/sim/*.c)))
 FUZZ_CPP     := $(HOST_CPPFLAGS)
 
-$(FUZZ_DIR)/fuzz_can: test/fuzz/fuzz_can.c $(CORE_SRCS) $(HDRS)
+# The core and simulator sources are compiled once into fuzz-instrumented
+# objects (fuzzer-no-link) shared by the targets.
+FUZZ_OBJ_FLAGS := $(subst -fsanitize=fuzzer,-fsanitize=fuzzer-no-link,$(FUZZ_FLAGS))
+FUZZ_CORE_OBJS := $(CORE_SRCS:src/%.c=$(FUZZ_DIR)/obj/src/%.o)
+FUZZ_SIM_OBJS  := $(FUZZ_SIM:tools/sim/%.c=$(FUZZ_DIR)/obj/sim/%.o)
+$(FUZZ_DIR)/obj/src/%.o: src/%.c $(HDRS)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPP) $< $(CORE_SRCS) -o $@ -lm
-$(FUZZ_DIR)/fuzz_config: test/fuzz/fuzz_config.c $(CORE_SRCS) $(FUZZ_SIM) $(HDRS)
+	$(FUZZ_CC) $(FUZZ_OBJ_FLAGS) $(FUZZ_CPP) -c $< -o $@
+$(FUZZ_DIR)/obj/sim/%.o: tools/sim/%.c $(HDRS)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPP) $< $(CORE_SRCS) $(FUZZ_SIM) -o $@ -lm
-$(FUZZ_DIR)/fuzz_steps: test/fuzz/fuzz_steps.c $(CORE_SRCS) $(FUZZ_SIM) $(HDRS)
+	$(FUZZ_CC) $(FUZZ_OBJ_FLAGS) $(FUZZ_CPP) -c $< -o $@
+
+$(FUZZ_DIR)/fuzz_can: test/fuzz/fuzz_can.c $(FUZZ_CORE_OBJS) $(HDRS)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPP) $< $(CORE_SRCS) $(FUZZ_SIM) -o $@ -lm
-$(FUZZ_DIR)/fuzz_lcm: test/fuzz/fuzz_lcm.c port/lcm/lcm_msgs.c $(CORE_SRCS) $(HDRS) $(LCM_GEN)/.stamp
+	$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPP) $< $(FUZZ_CORE_OBJS) -o $@ -lm
+$(FUZZ_DIR)/fuzz_config: test/fuzz/fuzz_config.c $(FUZZ_CORE_OBJS) $(FUZZ_SIM_OBJS) $(HDRS)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_FLAGS) $(LCM_CPPFLAGS) $< port/lcm/lcm_msgs.c $(LCM_GEN_C) $(CORE_SRCS) -o $@ $(LCM_PKG_LIBS) -lm
+	$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPP) $< $(FUZZ_CORE_OBJS) $(FUZZ_SIM_OBJS) -o $@ -lm
+$(FUZZ_DIR)/fuzz_steps: test/fuzz/fuzz_steps.c $(FUZZ_CORE_OBJS) $(FUZZ_SIM_OBJS) $(HDRS)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_FLAGS) $(FUZZ_CPP) $< $(FUZZ_CORE_OBJS) $(FUZZ_SIM_OBJS) -o $@ -lm
+$(FUZZ_DIR)/fuzz_lcm: test/fuzz/fuzz_lcm.c port/lcm/lcm_msgs.c $(FUZZ_CORE_OBJS) $(HDRS) $(LCM_GEN)/.stamp
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_FLAGS) $(LCM_CPPFLAGS) $< port/lcm/lcm_msgs.c $(LCM_GEN_C) $(FUZZ_CORE_OBJS) -o $@ $(LCM_PKG_LIBS) -lm
 
 fuzz-build: $(FUZZ_BINS)
 
