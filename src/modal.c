@@ -16,6 +16,16 @@
 typedef double complex cplx;
 #define JI ((cplx)I)
 #define DNAN ((double)NAN)
+#define MODAL_MAGIC 0x4d4f4441u /* "MODA" */
+
+/* Keeps the compiler from moving memory accesses across the busy / pub_idx
+ * hand-off (volatile orders only the volatile accesses themselves). One core:
+ * no hardware barrier needed. */
+#if defined(__GNUC__)
+#define COMPILER_BARRIER() __asm__ __volatile__("" ::: "memory")
+#else
+#define COMPILER_BARRIER() ((void)0)
+#endif
 
 static int finite3(const double x[3])
 {
@@ -114,6 +124,9 @@ vpms_status_t vpms_modal_init(vpms_modal_t *m, const vpms_modal_config_t *cfg)
         m->rep.mode[i].freq_hz = DNAN;
         m->rep.mode[i].damping = DNAN;
     }
+    m->pub[0] = m->rep;
+    m->pub[1] = m->rep;
+    m->magic = MODAL_MAGIC;
     return VPMS_OK;
 }
 
@@ -563,7 +576,7 @@ static void slot_update(vpms_modal_t *m, int s, const cand_t *c, double t, doubl
 
 static void track(vpms_modal_t *m, cand_t *cand, size_t nc)
 {
-    const double t = (double)m->n_in / m->cfg.rate_hz;
+    const double t = (double)m->n_in_corr / m->cfg.rate_hz;
     const double dt_solve = (double)m->cfg.solve_every / m->fs_d;
     int used[VPMS_MODES], matched[VPMS_MODES];
     for (int i = 0; i < VPMS_MODES; ++i) {
@@ -684,20 +697,10 @@ static void block_done(vpms_modal_t *m)
 
 static void run_solve(vpms_modal_t *m);
 
-static void decimated(vpms_modal_t *m, const double yin[3])
+/* One differenced decimated sample into the correlations (never while busy). */
+static void corr_update(vpms_modal_t *m, const double y[3], uint64_t n_in)
 {
-    double y[3];
-    for (int a = 0; a < 3; ++a) {
-        const double d1 = yin[a] - m->dprev[0][a];
-        const double d2 = d1 - (m->dprev[0][a] - m->dprev[1][a]);
-        y[a] = m->cfg.diff_order == 0u ? yin[a] : (m->cfg.diff_order == 1u ? d1 : d2);
-        m->dprev[1][a] = m->dprev[0][a];
-        m->dprev[0][a] = yin[a];
-    }
-    if (m->n_pre < m->cfg.diff_order) {
-        m->n_pre++;
-        return;
-    }
+    m->n_in_corr = n_in;
     m->y_pos = (m->y_pos + 1u) % (L + 1u);
     for (int a = 0; a < 3; ++a) {
         m->y_ring[m->y_pos][a] = y[a];
@@ -725,7 +728,7 @@ static void decimated(vpms_modal_t *m, const double yin[3])
         m->since_solve = 0;
         if ((double)m->n_dec / m->fs_d >= m->cfg.warmup_s && m->n_dec > (uint64_t)L) {
             if (m->solve_due) {
-                m->rep.n_solve_late++;
+                m->n_solve_late++;
             }
             m->solve_due = 1u;
             if (m->cfg.solve_in_push) {
@@ -735,8 +738,68 @@ static void decimated(vpms_modal_t *m, const double yin[3])
     }
 }
 
+/* Differencing, then the correlations, or the hold while a solve runs (or
+ * older samples still wait there: order is kept). */
+static void decimated(vpms_modal_t *m, const double yin[3])
+{
+    double y[3];
+    for (int a = 0; a < 3; ++a) {
+        const double d1 = yin[a] - m->dprev[0][a];
+        const double d2 = d1 - (m->dprev[0][a] - m->dprev[1][a]);
+        y[a] = m->cfg.diff_order == 0u ? yin[a] : (m->cfg.diff_order == 1u ? d1 : d2);
+        m->dprev[1][a] = m->dprev[0][a];
+        m->dprev[0][a] = yin[a];
+    }
+    if (m->n_pre < m->cfg.diff_order) {
+        m->n_pre++;
+        return;
+    }
+    if (m->busy || m->hold_n > 0u) {
+        if (m->hold_n == VPMS_MODAL_HOLD) {
+            m->n_hold_lost++;
+            return;
+        }
+        const uint32_t j = (m->hold_head + m->hold_n) % VPMS_MODAL_HOLD;
+        for (int a = 0; a < 3; ++a) {
+            m->hold[j][a] = y[a];
+        }
+        m->hold_in[j] = m->n_in;
+        m->hold_n++;
+        return;
+    }
+    corr_update(m, y, m->n_in);
+}
+
+/* Publish the working report, valid slots first by frequency (insertion
+ * sort, VPMS_MODES elements), into the buffer readers do not look at. */
+static void publish(vpms_modal_t *m)
+{
+    const uint32_t nx = 1u - m->pub_idx;
+    vpms_modal_report_t *out = &m->pub[nx];
+    *out = m->rep;
+    for (int i = 1; i < VPMS_MODES; ++i) {
+        const vpms_modal_mode_t key = out->mode[i];
+        int j = i - 1;
+        while (j >= 0) {
+            const vpms_modal_mode_t *q = &out->mode[j];
+            const int kv = (key.flags & VPMS_MODAL_F_VALID) != 0;
+            const int qv = (q->flags & VPMS_MODAL_F_VALID) != 0;
+            if (!(kv && (!qv || key.freq_hz < q->freq_hz))) {
+                break;
+            }
+            out->mode[j + 1] = out->mode[j];
+            --j;
+        }
+        out->mode[j + 1] = key;
+    }
+    COMPILER_BARRIER();
+    m->pub_idx = nx;
+}
+
 static void run_solve(vpms_modal_t *m)
 {
+    m->busy = 1u;
+    COMPILER_BARRIER();
     cand_t cand[VPMS_MODES];
     const size_t nc = solve(m, cand);
     m->rep.n_solves++;
@@ -745,6 +808,9 @@ static void run_solve(vpms_modal_t *m)
     }
     track(m, cand, nc);
     m->solve_due = 0u;
+    publish(m);
+    COMPILER_BARRIER();
+    m->busy = 0u;
 }
 
 vpms_status_t vpms_modal_solve(vpms_modal_t *m)
@@ -759,14 +825,30 @@ vpms_status_t vpms_modal_solve(vpms_modal_t *m)
     return VPMS_OK;
 }
 
+int vpms_modal_solve_due(const vpms_modal_t *m)
+{
+    return m != NULL && m->solve_due != 0u;
+}
+
+int vpms_modal_ready(const vpms_modal_t *m)
+{
+    return m != NULL && m->magic == MODAL_MAGIC;
+}
+
 vpms_status_t vpms_modal_push(vpms_modal_t *m, const double x[3])
 {
     if (m == NULL || x == NULL) {
         return VPMS_E_NULL;
     }
     if (!finite3(x)) {
-        m->rep.n_rejected++;
+        m->n_rejected++;
         return VPMS_E_NONFINITE;
+    }
+    /* a solve in another context has ended: one held sample per push catches up */
+    if (!m->busy && m->hold_n > 0u) {
+        corr_update(m, m->hold[m->hold_head], m->hold_in[m->hold_head]);
+        m->hold_head = (m->hold_head + 1u) % VPMS_MODAL_HOLD;
+        m->hold_n--;
     }
     const uint32_t n = m->cfg.fir_taps;
     m->in_pos = (m->in_pos + 1u) % n;
@@ -802,22 +884,35 @@ vpms_status_t vpms_modal_get(const vpms_modal_t *m, vpms_modal_report_t *out)
     if (m == NULL || out == NULL) {
         return VPMS_E_NULL;
     }
-    *out = m->rep;
-    /* valid slots first, by frequency (insertion sort, VPMS_MODES elements) */
-    for (int i = 1; i < VPMS_MODES; ++i) {
-        const vpms_modal_mode_t key = out->mode[i];
-        int j = i - 1;
-        while (j >= 0) {
-            const vpms_modal_mode_t *q = &out->mode[j];
-            const int kv = (key.flags & VPMS_MODAL_F_VALID) != 0;
-            const int qv = (q->flags & VPMS_MODAL_F_VALID) != 0;
-            if (!(kv && (!qv || key.freq_hz < q->freq_hz))) {
-                break;
-            }
-            out->mode[j + 1] = out->mode[j];
-            --j;
-        }
-        out->mode[j + 1] = key;
+    *out = m->pub[m->pub_idx];
+    out->n_rejected = m->n_rejected;
+    out->n_solve_late = m->n_solve_late;
+    out->n_hold_lost = m->n_hold_lost;
+    return VPMS_OK;
+}
+
+vpms_status_t vpms_modal_get_output(const vpms_modal_t *m, vpms_modal_output_t *out)
+{
+    if (m == NULL || out == NULL) {
+        return VPMS_E_NULL;
+    }
+    const vpms_modal_report_t *r = &m->pub[m->pub_idx];
+    out->attached = 1u;
+    out->n_valid = r->n_valid;
+    out->warn = r->warn;
+    out->n_solves = r->n_solves;
+    out->time_s = r->time_s;
+    for (int i = 0; i < VPMS_MODES; ++i) {
+        const vpms_modal_mode_t *o = &r->mode[i];
+        vpms_modal_brief_t *b = &out->mode[i];
+        const int v = (o->flags & VPMS_MODAL_F_VALID) != 0;
+        b->flags = o->flags;
+        b->freq_hz = v ? o->freq_hz : DNAN;
+        b->freq_sigma_hz = v ? o->freq_sigma_hz : DNAN;
+        b->damping = v ? o->damping : DNAN;
+        b->damping_sigma = v ? o->damping_sigma : DNAN;
+        b->trend_per_s = v ? o->trend_per_s : DNAN;
+        b->projected_damping = v ? o->projected_damping : DNAN;
     }
     return VPMS_OK;
 }

@@ -205,6 +205,11 @@ struct vpms_sys {
     int64_t clock_event_us;              /* last clock step (1 kHz context) */
     int have_clock_event;
     int64_t pending_shift_us;            /* clock steps not yet seen by the filter context */
+
+    /* modal tracker (sys_modal.c): caller-owned, vpms_attach_modal */
+    vpms_modal_t *modal;
+    uint32_t modal_skipped;              /* ticks not fed (output not valid) */
+    uint32_t modal_seen;                 /* n_solves at the last output copy */
 };
 
 /* Navigation solution of one IMU as corrected: closed loop it is the
@@ -347,5 +352,15 @@ void sys_epoch_outputs(struct vpms_sys *s);
 /* The outputs of tick k at t (eq. 8.2, the high-pass); out may be NULL (the
  * high-pass still runs). */
 void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out);
+
+/* ---- sys_modal.c: the attached modal tracker ---- */
+/* 1 kHz context, from sys_outputs: this tick's dynamic displacement (body1, m),
+ * fed to the tracker when valid. */
+void sys_modal_feed(struct vpms_sys *s, const double dyn[3], int valid);
+/* 1 kHz context, after the outputs: the solve when inline (vpms_step), the
+ * modal block of out (may be NULL). */
+void sys_modal_tick(struct vpms_sys *s, vpms_output_t *out, int inline_solve);
+/* Filter context (vpms_epoch): the due solve. */
+void sys_modal_epoch(struct vpms_sys *s);
 
 #endif /* VPMS_SRC_SYS_H */

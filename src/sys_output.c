@@ -349,6 +349,7 @@ void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms
     double w1[3], dw1[3];
     base_rate(s, &b, have_base, w1, dw1);
     const uint32_t flags = sys_integrity_flags(s, t_us, have_base);
+    sys_modal_feed(s, dyn, flags == 0u);
     if (out == NULL) {
         return;
     }

@@ -81,6 +81,7 @@ static vpms_status_t tick(struct vpms_sys *s, vpms_output_t *out, int inline_epo
         }
     }
     sys_outputs(s, k, t_us, updated, out);
+    sys_modal_tick(s, out, inline_epoch);
     s->tick = k + 1u;
     return worst;
 }
@@ -127,6 +128,7 @@ vpms_status_t vpms_epoch(vpms_t *sys)
     if (s->ep.state == EPOCH_PENDING) {
         sys_epoch_run(s);
     }
+    sys_modal_epoch(s);
     return VPMS_OK;
 }
 

@@ -16,7 +16,11 @@
 #include <string.h>
 
 #include "modal_run.h"
+#include "sim/scenario.h"
+#include "sim/sim_port.h"
+#include "vpms/hal.h"
 #include "vpms/modal.h"
+#include "vpms/vpms.h"
 
 #define PI 3.14159265358979323846
 
@@ -77,7 +81,7 @@ static void test_input_checks(void **state)
     assert_int_equal(r.n_valid, 0);
     assert_int_equal(vpms_modal_get(&trk, NULL), VPMS_E_NULL);
     /* everything but the counter is as before */
-    trk2.rep.n_rejected = 2;
+    trk2.n_rejected = 2;
     assert_memory_equal(&trk, &trk2, sizeof trk);
 }
 
@@ -277,6 +281,157 @@ static void test_deferred_solve(void **state)
     assert_int_equal(b.n_solves, a.n_solves + 1u);
 }
 
+/* A solve running in a lower-priority context (busy, as vpms_modal_solve
+ * sets it while it runs) while pushes go on: the decimated samples wait in
+ * the hold and are drained afterwards in order, so the correlations, and
+ * every later report, are bit for bit those of a tracker never held up; a
+ * hold kept full loses samples and counts them. */
+static void test_hold(void **state)
+{
+    (void)state;
+    vpms_modal_config_t c;
+    (void)vpms_modal_default_config(&c);
+    c.solve_in_push = 0u;
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    assert_int_equal(vpms_modal_init(&trk2, &c), VPMS_OK);
+    static sim_modes_t s;
+    modal_case_t cs;
+    modal_case_three(&cs, 5u, 30.0);
+    assert_int_equal(sim_modes_init(&s, &cs.sim), 0);
+    for (long k = 0; k < 30000; ++k) {
+        double d[3];
+        sim_modes_step(&s);
+        sim_modes_output(&s, d, NULL, NULL);
+        const int held = (k % 2000) >= 500 && (k % 2000) < 700; /* 10 decimated samples */
+        trk.busy = held ? 1u : 0u;
+        assert_int_equal(vpms_modal_push(&trk, d), VPMS_OK);
+        assert_int_equal(vpms_modal_push(&trk2, d), VPMS_OK);
+        if (held) {
+            assert_true(trk.hold_n > 0u || (k % 2000) < 520);
+        }
+        if (!held && vpms_modal_solve_due(&trk)) {
+            assert_int_equal(vpms_modal_solve(&trk), VPMS_OK);
+        }
+        if (vpms_modal_solve_due(&trk2)) {
+            assert_int_equal(vpms_modal_solve(&trk2), VPMS_OK);
+        }
+        if (trk.hold_n == 0u) {
+            assert_memory_equal(trk.R, trk2.R, sizeof trk.R);
+        }
+    }
+    vpms_modal_report_t a, b;
+    (void)vpms_modal_get(&trk, &a);
+    (void)vpms_modal_get(&trk2, &b);
+    assert_true(a.n_solves > 30u);
+    assert_int_equal(a.n_hold_lost, 0);
+    assert_int_equal(a.n_valid, 3);
+    for (int i = 0; i < VPMS_MODES; ++i) {
+        assert_memory_equal(&a.mode[i], &b.mode[i], sizeof a.mode[i]);
+    }
+    /* held for 1 s = 50 decimated samples: 34 beyond the hold are lost */
+    trk.busy = 1u;
+    for (long k = 0; k < 1000; ++k) {
+        double d[3];
+        sim_modes_step(&s);
+        sim_modes_output(&s, d, NULL, NULL);
+        (void)vpms_modal_push(&trk, d);
+    }
+    trk.busy = 0u;
+    (void)vpms_modal_get(&trk, &a);
+    assert_int_equal(a.n_hold_lost, 50 - VPMS_MODAL_HOLD);
+    assert_int_equal(trk.hold_n, VPMS_MODAL_HOLD);
+}
+
+/* The tracker attached to the system (flight preset, 40 s, vpms_step): the
+ * same reports as the caller feeding its own tracker with the outputs'
+ * dyn_disp_body1_m on the valid ticks and solving after each tick (the
+ * reference); out.modal is its compact copy, fresh once per solve; the
+ * attach checks; vpms_init detaches. */
+static sim_scenario_t g_sc;
+static sim_port_t g_port;
+static vpms_t g_sys;
+
+static void test_attach(void **state)
+{
+    (void)state;
+    const sim_preset_t *p = sim_preset_find("flight");
+    assert_non_null(p);
+    vpms_config_t cfg;
+    vpms_modal_config_t c;
+    (void)vpms_modal_default_config(&c);
+    c.solve_in_push = 0u;
+    c.rate_hz = (double)p->imu_rate_hz;
+    assert_int_equal(vpms_attach_modal(NULL, &trk), VPMS_E_NULL);
+    memset(&g_sys, 0, sizeof g_sys);
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    assert_int_equal(vpms_attach_modal(&g_sys, &trk), VPMS_E_STATE); /* system not initialised */
+    assert_int_equal(sim_scenario_setup(&g_sc, p, 3u, 0.1, VPMS_CLOSED_LOOP, &cfg, &g_sys), VPMS_OK);
+    memset(&trk2, 0, sizeof trk2);
+    assert_int_equal(vpms_attach_modal(&g_sys, &trk2), VPMS_E_STATE); /* tracker not initialised */
+    c.rate_hz = 2000.0;
+    assert_int_equal(vpms_modal_init(&trk2, &c), VPMS_OK);
+    assert_int_equal(vpms_attach_modal(&g_sys, &trk2), VPMS_E_CONFIG); /* rate */
+    c.rate_hz = (double)p->imu_rate_hz;
+    assert_int_equal(vpms_modal_init(&trk2, &c), VPMS_OK);
+    const int64_t period_us = (int64_t)(1000000u / p->imu_rate_hz);
+    const int64_t n = 40 * (int64_t)p->imu_rate_hz;
+    vpms_hal_t hal;
+    assert_int_equal(sim_port_init(&g_port, &g_sc, n * period_us, &hal), VPMS_OK);
+    vpms_output_t out;
+    memset(&out, 0, sizeof out);
+    /* not attached: the block says so */
+    sim_port_set_time(&g_port, 0);
+    assert_int_equal(vpms_run_tick(&g_sys, &hal, &out), VPMS_OK);
+    assert_int_equal(out.modal.attached, 0);
+    assert_true(isnan(out.modal.mode[0].freq_hz));
+    assert_int_equal(vpms_attach_modal(&g_sys, &trk), VPMS_OK);
+    uint32_t skipped = 0, fresh = 0;
+    for (int64_t k = 1; k <= n; ++k) {
+        sim_port_set_time(&g_port, k * period_us);
+        assert_int_equal(vpms_run_tick(&g_sys, &hal, &out), VPMS_OK);
+        if (out.valid) {
+            assert_int_equal(vpms_modal_push(&trk2, out.dyn_disp_body1_m), VPMS_OK);
+            if (vpms_modal_solve_due(&trk2)) {
+                assert_int_equal(vpms_modal_solve(&trk2), VPMS_OK);
+            }
+        } else {
+            ++skipped;
+        }
+        fresh += out.modal.fresh;
+        assert_int_equal(out.modal.n_skipped, skipped);
+    }
+    vpms_modal_report_t a, b;
+    (void)vpms_modal_get(&trk, &a);
+    (void)vpms_modal_get(&trk2, &b);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_true(a.n_solves > 40u);
+    assert_true(a.n_valid >= 1u);
+    assert_int_equal(fresh, a.n_solves);
+    vpms_modal_output_t mo;
+    memset(&mo, 0, sizeof mo);
+    assert_int_equal(vpms_modal_get_output(&trk2, &mo), VPMS_OK);
+    mo.fresh = out.modal.fresh;
+    mo.n_skipped = skipped;
+    assert_memory_equal(&mo, &out.modal, sizeof mo);
+    assert_int_equal(out.modal.attached, 1);
+    assert_int_equal(out.modal.n_valid, a.n_valid);
+    assert_true(out.modal.mode[0].freq_hz == a.mode[0].freq_hz);
+    /* detach: NaN block again, the tracker no longer fed */
+    const uint64_t n_in = trk.n_in;
+    assert_int_equal(vpms_attach_modal(&g_sys, NULL), VPMS_OK);
+    sim_port_set_time(&g_port, (n + 1) * period_us);
+    (void)vpms_run_tick(&g_sys, &hal, &out);
+    assert_int_equal(out.modal.attached, 0);
+    assert_true(trk.n_in == n_in);
+    /* vpms_init detaches */
+    assert_int_equal(vpms_attach_modal(&g_sys, &trk), VPMS_OK);
+    assert_int_equal(sim_scenario_setup(&g_sc, p, 3u, 0.1, VPMS_CLOSED_LOOP, &cfg, &g_sys), VPMS_OK);
+    assert_int_equal(sim_port_init(&g_port, &g_sc, n * period_us, &hal), VPMS_OK);
+    (void)vpms_run_tick(&g_sys, &hal, &out);
+    assert_int_equal(out.modal.attached, 0);
+    assert_true(trk.n_in == n_in);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -288,6 +443,8 @@ int main(void)
         cmocka_unit_test(test_flutter),
         cmocka_unit_test(test_close_modes),
         cmocka_unit_test(test_deferred_solve),
+        cmocka_unit_test(test_hold),
+        cmocka_unit_test(test_attach),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -54,6 +54,7 @@ static const cli_opt_t OPTS[] = {
     {"--speed", "X", ">= 0, x real time; 0 = as fast as possible; default 1", "--lcm pacing"},
     {"--no-truth", NULL, NULL, "--lcm: sensors only, no truth messages"},
     {"--can", "IFACE", "SocketCAN interface", "put the sensor frames on a CAN bus instead"},
+    {"--modal", "ON", "on|off; default on when the preset has wing modes (flight)", "attach the modal tracker: modes.csv, summary.json modes, the modal table"},
     {"--sched", "MODE", "step|split; default step", "vpms_step, or vpms_tick + vpms_epoch (the filter task right after each tick)"},
     {"--fus-sine", "F:RX,RY,RZ[:LX,LY,LZ]", "Hz, deg, mm; up to 4", "rigid fuselage sinusoid (NS, IMU1, IMU2 together)"},
     {"--fus-bb", "RX,RY,RZ[:LX,LY,LZ]", "deg, mm RMS", "broadband rigid fuselage vibration"},
@@ -132,6 +133,38 @@ static double vmax3(const double v[3])
 static const char *pf(int ok)
 {
     return ok ? "PASS" : "FAIL";
+}
+
+/* The modal table of run 0 at the end, next to the preset's wing modes. */
+static void print_modes(const sim_run_config_t *rc, const sim_run_result_t *r)
+{
+    const vpms_modal_output_t *mo = &r->modal0;
+    printf("\nmodal tracker (run 0, end): %u modes, %u solves, %u ticks not fed, warning %s\n",
+           mo->n_valid, mo->n_solves, mo->n_skipped, mo->warn ? "RAISED" : "none");
+    printf("  freq_hz   sigma   damping_%%  sigma   trend_%%/s   truth: freq_hz damping_%%  flags\n");
+    for (int i = 0; i < VPMS_MODES; ++i) {
+        const vpms_modal_brief_t *b = &mo->mode[i];
+        if (!(b->flags & VPMS_MODAL_F_VALID)) {
+            continue;
+        }
+        const int j = sim_modal_truth(rc->preset, b->freq_hz);
+        char tr[48] = "  (none within 10 %)";
+        if (j >= 0) {
+            snprintf(tr, sizeof tr, "%8.3f  %7.2f", rc->preset->wing.mode[j].freq_hz,
+                     100.0 * rc->preset->wing.mode[j].zeta);
+        }
+        printf("  %7.3f  %6.3f   %7.2f  %6.2f   %+8.4f   %s   %s%s%s%s\n", b->freq_hz,
+               b->freq_sigma_hz, 100.0 * b->damping, 100.0 * b->damping_sigma, 100.0 * b->trend_per_s,
+               tr, (b->flags & VPMS_MODAL_F_CLOSE) ? "CLOSE " : "",
+               (b->flags & VPMS_MODAL_F_WEAK) ? "WEAK " : "",
+               (b->flags & VPMS_MODAL_F_WARN_LOW) ? "WARN_LOW " : "",
+               (b->flags & VPMS_MODAL_F_WARN_TREND) ? "WARN_TREND" : "");
+    }
+    if (rc->preset->wing.n_modes > 0u) {
+        printf("  (the preset realises each wing mode as a %u-component multisine: a run's sample\n"
+               "   damping is not the nominal one; exact modal truth: make modal-mc)\n",
+               SIM_WING_COMP);
+    }
 }
 
 static void print_table(const sim_run_config_t *rc, const sim_run_result_t *r)
@@ -232,6 +265,7 @@ int main(int argc, char **argv)
     int quiet = 0;
     int truth = 1;
     const char *write_config = NULL;
+    int modal = -1; /* --modal: -1 auto (on when the preset has wing modes) */
     static sim_fault_t faults[SIM_MAX_FAULTS];
     unsigned n_faults = 0;
     const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
@@ -366,6 +400,8 @@ int main(int argc, char **argv)
             rc.split = 0;
         } else if (strcmp(a, "--sched") == 0 && strcmp(v, "split") == 0) {
             rc.split = 1;
+        } else if (strcmp(a, "--modal") == 0 && (strcmp(v, "on") == 0 || strcmp(v, "off") == 0)) {
+            modal = strcmp(v, "on") == 0;
         } else {
             return cli_bad_opt(PROG, OPTS, a, v);
         }
@@ -373,6 +409,7 @@ int main(int argc, char **argv)
     if (write_config != NULL) {
         return write_scenario_config(&rc, write_config);
     }
+    rc.modal = modal >= 0 ? modal : rc.preset->wing.n_modes > 0u;
     rc.stat_window_s = rc.duration_s < 50.0 ? rc.duration_s : 50.0;
     rc.faults = faults;
     rc.n_faults = n_faults;
@@ -440,7 +477,11 @@ int main(int argc, char **argv)
     rc.errors_csv = fopen(path, "w");
     snprintf(path, sizeof path, "%s/estimates.csv", out_dir);
     rc.estimates_csv = fopen(path, "w");
-    if (rc.errors_csv == NULL || rc.estimates_csv == NULL) {
+    if (rc.modal) {
+        snprintf(path, sizeof path, "%s/modes.csv", out_dir);
+        rc.modes_csv = fopen(path, "w");
+    }
+    if (rc.errors_csv == NULL || rc.estimates_csv == NULL || (rc.modal && rc.modes_csv == NULL)) {
         fprintf(stderr, "vpms-sim: cannot write in %s\n", out_dir);
         return 1;
     }
@@ -451,6 +492,9 @@ int main(int argc, char **argv)
     clock_gettime(CLOCK_MONOTONIC, &t1);
     fclose(rc.errors_csv);
     fclose(rc.estimates_csv);
+    if (rc.modes_csv != NULL) {
+        fclose(rc.modes_csv);
+    }
     if (st != VPMS_OK) {
         fprintf(stderr, "vpms-sim: simulation failed: %s\n", vpms_status_str(st));
         return 1;
@@ -462,6 +506,9 @@ int main(int argc, char **argv)
         return 1;
     }
     print_table(&rc, &res);
+    if (rc.modal) {
+        print_modes(&rc, &res);
+    }
     if (n_faults > 0u) {
         static const char *const sname[VPMS_N_SENSORS] = { "IMU1", "IMU2", "DS", "NS" };
         printf("\nfaults injected (run 0):\n");

@@ -111,6 +111,16 @@ extern "C" {
 #error "VPMS_MODAL_FIR_MAX must be in 3..1023"
 #endif
 
+/** Decimated samples held while a solve runs in another context (split
+ *  scheduling; one is drained per push after it ends). */
+#ifndef VPMS_MODAL_HOLD
+#define VPMS_MODAL_HOLD 16
+#endif
+
+#if VPMS_MODAL_HOLD < 2 || VPMS_MODAL_HOLD > 1024
+#error "VPMS_MODAL_HOLD must be in 2..1024"
+#endif
+
 #if VPMS_MODAL_BLOCKS < 8 || VPMS_MODAL_BLOCKS > 64 || (VPMS_MODAL_BLOCKS % 2) != 0
 #error "VPMS_MODAL_BLOCKS must be even, in 8..64"
 #endif
@@ -185,8 +195,35 @@ typedef struct {
                                 (solve_in_push 0: vpms_modal_solve() not called in time;
                                 the pending one then uses the newer data) */
     uint32_t warn;         /**< OR of the modes' WARN flags */
+    uint32_t n_hold_lost;  /**< decimated samples lost because a solve in another context
+                                kept the hold (VPMS_MODAL_HOLD) full; 0 in a sound schedule */
     vpms_modal_mode_t mode[VPMS_MODES]; /**< slots, valid ones first, by frequency */
 } vpms_modal_report_t;
+
+/** One mode as the system output carries it (vpms_output_t.modal). */
+typedef struct {
+    uint32_t flags;           /**< VPMS_MODAL_F_* (0: empty slot, the numbers NaN) */
+    double freq_hz;           /**< undamped natural frequency (Hz) */
+    double freq_sigma_hz;     /**< its 1-sigma (Hz) */
+    double damping;           /**< damping ratio (-) */
+    double damping_sigma;     /**< its 1-sigma (-) */
+    double trend_per_s;       /**< damping trend (1/s) */
+    double projected_damping; /**< damping projected on the trend (vpms_modal_mode_t) */
+} vpms_modal_brief_t;
+
+/** The modal figures of an attached tracker in the system output
+ *  (vpms_attach_modal in vpms.h). */
+typedef struct {
+    uint32_t attached;     /**< 1: a tracker is attached (else everything below is 0 / NaN) */
+    uint32_t fresh;        /**< 1 at the ticks that refreshed this block (10 Hz); the other
+                                ticks repeat the last refresh */
+    uint32_t n_valid;      /**< modes held (valid slots come first, by frequency) */
+    uint32_t warn;         /**< OR of the modes' WARN flags (flutter warning) */
+    uint32_t n_solves;     /**< solves so far */
+    uint32_t n_skipped;    /**< system ticks not fed to the tracker (output not valid) */
+    double time_s;         /**< tracker time of the last solve (s of fed samples) */
+    vpms_modal_brief_t mode[VPMS_MODES];
+} vpms_modal_output_t;
 
 /** Tracker state; members private. */
 typedef struct {
@@ -226,7 +263,22 @@ typedef struct {
     double tr_tt[VPMS_MODES], tr_tz[VPMS_MODES];
     double weak_f[VPMS_MODES], weak_z[VPMS_MODES]; /**< last solve's insignificant in-band poles */
     uint32_t n_weak;
-    vpms_modal_report_t rep;
+    vpms_modal_report_t rep;        /**< the solve's working report */
+    /* Hand-off to the pushing context (split scheduling, one core: the push
+     * preempts the solve, never the reverse): while `busy`, decimated samples
+     * wait in the hold instead of touching the correlations the solve reads;
+     * the solve publishes into pub[1 - pub_idx] (sorted) and then flips
+     * pub_idx, so a reader in the push's context never sees a half-written
+     * report. */
+    volatile uint32_t busy;
+    double hold[VPMS_MODAL_HOLD][3];
+    uint64_t hold_in[VPMS_MODAL_HOLD];  /**< n_in when each held sample was made */
+    uint32_t hold_head, hold_n;
+    uint64_t n_in_corr;             /**< n_in of the last sample in the correlations (solve time) */
+    vpms_modal_report_t pub[2];
+    volatile uint32_t pub_idx;
+    uint32_t n_rejected, n_solve_late, n_hold_lost; /**< the push's counters */
+    uint32_t magic;                 /**< set by vpms_modal_init */
 } vpms_modal_t;
 
 /**
@@ -258,15 +310,36 @@ vpms_status_t vpms_modal_push(vpms_modal_t *m, const double x[3]);
 /**
  * @brief Run the pending solve (solve_in_push 0; with 1 there is never one
  *        pending). Cost: see modal_solve_instr in make bench.
+ *        May run in a lower-priority context than vpms_modal_push on the same
+ *        core (the push preempting it): the pushes meanwhile hold their
+ *        decimated samples (VPMS_MODAL_HOLD of them, then they are lost and
+ *        counted) and vpms_modal_get / vpms_modal_get_output stay consistent.
+ *        Never call it concurrently with itself, nor from a context that
+ *        preempts a push.
  * @return VPMS_OK (solved, report updated); VPMS_E_NULL; VPMS_E_EMPTY (none due).
  */
 vpms_status_t vpms_modal_solve(vpms_modal_t *m);
 
 /**
- * @brief Copy the report of the last solve.
+ * @brief Copy the report of the last solve (valid slots first, by frequency)
+ *        and the push's counters.
  * @return VPMS_OK; VPMS_E_NULL.
  */
 vpms_status_t vpms_modal_get(const vpms_modal_t *m, vpms_modal_report_t *out);
+
+/** 1 if a solve is due and not yet run (solve_in_push 0), else 0 (also for NULL). */
+int vpms_modal_solve_due(const vpms_modal_t *m);
+
+/** 1 if m went through a successful vpms_modal_init, else 0 (also for NULL). */
+int vpms_modal_ready(const vpms_modal_t *m);
+
+/**
+ * @brief The compact figures of the last solve for the system output: fills
+ *        out->attached = 1, n_valid, warn, n_solves, time_s and mode[]
+ *        (fresh and n_skipped are the caller's, left as they are).
+ * @return VPMS_OK; VPMS_E_NULL.
+ */
+vpms_status_t vpms_modal_get_output(const vpms_modal_t *m, vpms_modal_output_t *out);
 
 #ifdef __cplusplus
 }

@@ -29,6 +29,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "vpms/modal.h"
 #include "vpms/status.h"
 #include "vpms/states.h"
 #include "vpms/opt.h"
@@ -380,6 +381,10 @@ typedef struct {
     int valid;                   /**< integrity == 0 */
     double ds_age_s;             /**< time since the last accepted DS update (since t0 if none) */
     vpms_integrity_counters_t counters;
+    /** Modal figures of the attached tracker (vpms_attach_modal), copied at
+     *  every tick from its last solve; modal.attached = 0 (numbers NaN) when
+     *  none is attached. */
+    vpms_modal_output_t modal;
 } vpms_output_t;
 
 /* ---- the system ----------------------------------------------------------- */
@@ -480,9 +485,10 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out);
  *    inputs (a few kB of copies); it applies a finished epoch's corrections at
  *    tick k + cfg.epoch_apply_ticks; it never waits.
  *  - vpms_epoch, a lower-priority task: runs the captured epoch (time update,
- *    measurement updates, output covariance) on the copies; preempting it with
- *    vpms_tick is safe. Call it at least once per filter period; it returns at
- *    once when nothing is pending.
+ *    measurement updates, output covariance) on the copies, then an attached
+ *    modal tracker's due solve; preempting it with vpms_tick is safe. Call it
+ *    at least once per filter period; it returns at once when nothing is
+ *    pending.
  * Outputs are deterministic (the same for any preemption pattern) as long as
  * each epoch finishes before its hand-off tick; else sched.epochs_late counts
  * it. Closed loop only (VPMS_E_CONFIG for open loop). Do not mix with vpms_step
@@ -494,6 +500,27 @@ vpms_status_t vpms_step(vpms_t *sys, vpms_output_t *out);
  */
 vpms_status_t vpms_tick(vpms_t *sys, vpms_output_t *out);
 vpms_status_t vpms_epoch(vpms_t *sys);
+
+/**
+ * Attach a modal tracker (modal.h, flutter monitoring), or detach with trk
+ * NULL. The tracker is caller-owned static memory outside vpms_t (it is
+ * ~33 KB; it may live in another RAM bank than the system); vpms_t keeps a
+ * pointer. Once attached, every tick feeds it the tick's dyn_disp_body1_m
+ * while the output is valid (invalid ticks are skipped and counted in
+ * out.modal.n_skipped), and copies its last solve into out.modal (attached,
+ * n_valid, warn, per mode frequency, damping, sigmas, trend; `fresh` at the
+ * tick a new solve appears). The solve (~0.4 M instructions every
+ * solve_every decimated samples) runs at the end of vpms_step's tick, or in
+ * vpms_epoch with split scheduling (the filter task, after its epoch; the
+ * tracker's solve_in_push must then be 0, else the tick runs it).
+ * vpms_init detaches. Attach and detach only while neither vpms_tick nor
+ * vpms_epoch runs. The tracker's configuration is the caller's (rate_hz must
+ * be cfg.imu_rate_hz).
+ * @return VPMS_OK; VPMS_E_NULL (sys); VPMS_E_STATE (sys not initialised, or
+ *         trk not through vpms_modal_init); VPMS_E_CONFIG (trk's rate_hz is
+ *         not the system's tick rate). Nothing changes on failure.
+ */
+vpms_status_t vpms_attach_modal(vpms_t *sys, vpms_modal_t *trk);
 
 /** Time stamp (us) of the next tick vpms_step will process. */
 int64_t vpms_next_tick_us(const vpms_t *sys);

@@ -24,6 +24,37 @@ static vpms_t g_sys;
 static sim_scenario_t g_sc;
 static sim_port_t g_port;
 static sim_fault_hal_t g_fault;
+static vpms_modal_t g_modal;
+
+int sim_modal_truth(const sim_preset_t *p, double f_hz)
+{
+    int best = -1;
+    double bd = 0.1;
+    for (unsigned i = 0; p != NULL && i < p->wing.n_modes && i < SIM_WING_MODES; ++i) {
+        const double d = fabs(f_hz - p->wing.mode[i].freq_hz) / p->wing.mode[i].freq_hz;
+        if (d < bd) {
+            bd = d;
+            best = (int)i;
+        }
+    }
+    return best;
+}
+
+/* Run 0's modal rows at a new solve (header written by sim_run). */
+static void modes_rows(FILE *f, const sim_preset_t *p, int64_t t_us, const vpms_modal_output_t *mo)
+{
+    for (int i = 0; i < VPMS_MODES; ++i) {
+        const vpms_modal_brief_t *b = &mo->mode[i];
+        if (!(b->flags & VPMS_MODAL_F_VALID)) {
+            continue;
+        }
+        const int j = sim_modal_truth(p, b->freq_hz);
+        fprintf(f, "%.3f,%d,%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", (double)t_us * 1e-6, i,
+                b->flags, b->freq_hz, b->freq_sigma_hz, b->damping, b->damping_sigma, b->trend_per_s,
+                b->projected_damping, j >= 0 ? p->wing.mode[j].freq_hz : (double)NAN,
+                j >= 0 ? p->wing.mode[j].zeta : (double)NAN);
+    }
+}
 
 void sim_run_config_default(sim_run_config_t *rc)
 {
@@ -134,6 +165,10 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
     double nees_sum = 0.0;
     long nees_n = 0;
     csv_header(rc);
+    if (rc->modes_csv != NULL) {
+        fprintf(rc->modes_csv, "t_s,slot,flags,freq_hz,freq_sigma_hz,damping,damping_sigma,"
+                               "trend_per_s,projected_damping,freq_true_hz,damping_true\n");
+    }
 
     for (unsigned run = 0; run < rc->runs; ++run) {
         const uint64_t seed = sim_run_seed(rc->seed, run);
@@ -145,6 +180,19 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         }
         if (run == 0u) {
             res->config0 = cfg;
+        }
+        if (rc->modal) {
+            vpms_modal_config_t mc;
+            (void)vpms_modal_default_config(&mc);
+            mc.rate_hz = (double)p->imu_rate_hz;
+            mc.solve_in_push = 0u; /* vpms_step solves at the tick's end, vpms_epoch in split */
+            st = vpms_modal_init(&g_modal, &mc);
+            if (st == VPMS_OK) {
+                st = vpms_attach_modal(&g_sys, &g_modal);
+            }
+            if (st != VPMS_OK) {
+                return st;
+            }
         }
         vpms_hal_t hal;
         st = sim_port_init(&g_port, &g_sc, end_us, &hal);
@@ -200,6 +248,14 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
                 return g_port.last_error;
             }
             ++res->ticks;
+            if (run == 0u) {
+                if (rc->modes_csv != NULL && out.modal.fresh) {
+                    modes_rows(rc->modes_csv, p, t_us, &out.modal);
+                }
+                if (k == n_ticks) {
+                    res->modal0 = out.modal;
+                }
+            }
             const double t_s = (double)t_us * 1e-6;
             if (rc->progress == 1 && k % (int64_t)p->imu_rate_hz == 0) {
                 /* the progress style of tools/sim/cli.c, redrawn on a terminal */
@@ -425,6 +481,30 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
                 r->growth_vel_mps[g][2], g + 1 < r->n_growth ? "," : "");
     }
     fprintf(f, "  ],\n");
+    /* run 0's modal tracker at the end (empty when none was attached); the
+     * truth is the preset's nearest wing mode within 10 % (null if none) */
+    fprintf(f, "  \"modes\": [");
+    unsigned nm = 0;
+    for (int i = 0; r->modal0.attached && i < VPMS_MODES; ++i) {
+        const vpms_modal_brief_t *b = &r->modal0.mode[i];
+        if (!(b->flags & VPMS_MODAL_F_VALID)) {
+            continue;
+        }
+        const int j = sim_modal_truth(rc->preset, b->freq_hz);
+        char ft[32] = "null", zt[32] = "null";
+        if (j >= 0) {
+            snprintf(ft, sizeof ft, "%.9g", rc->preset->wing.mode[j].freq_hz);
+            snprintf(zt, sizeof zt, "%.9g", rc->preset->wing.mode[j].zeta);
+        }
+        fprintf(f,
+                "%s\n    {\"freq_hz\": %.9g, \"damping\": %.9g, \"freq_sigma_hz\": %.9g, "
+                "\"damping_sigma\": %.9g, \"freq_true_hz\": %s, \"damping_true\": %s, "
+                "\"trend_per_s\": %.9g, \"flags\": %u}",
+                nm > 0 ? "," : "", b->freq_hz, b->damping, b->freq_sigma_hz, b->damping_sigma, ft, zt,
+                b->trend_per_s, b->flags);
+        ++nm;
+    }
+    fprintf(f, "%s],\n", nm > 0 ? "\n  " : "");
     fprintf(f, "  \"step_errors\": %u,\n", r->step_errors);
     /* the configuration of run 0, every field, by the sections and keys of the
      * configuration file (vpms-config) */

@@ -55,6 +55,11 @@ typedef struct {
     void (*update_hook)(void *ctx, unsigned run, const vpms_output_t *out,
                         const sim_truth_t *truth, vpms_status_t step_status);
     void *hook_ctx;
+    /** Attach a modal tracker (vpms_attach_modal, modal.h defaults at the
+     *  preset's rate) in every run; its final figures of run 0 go into
+     *  summary.json's "modes". 0: none ("modes": []). */
+    int modal;
+    FILE *modes_csv;             /**< run 0: one row per held mode at each new solve, or NULL */
 } sim_run_config_t;
 
 typedef struct {
@@ -82,7 +87,11 @@ typedef struct {
     vpms_sensor_health_t health[VPMS_N_SENSORS]; /**< run 0, at the end */
     vpms_config_t config0;       /**< the configuration of run 0 (echoed in summary.json) */
     uint64_t fault_injected[SIM_MAX_FAULTS];     /**< run 0: samples each fault hit */
+    vpms_modal_output_t modal0;  /**< run 0: the output's modal block at the end */
 } sim_run_result_t;
+
+/** The preset's wing mode nearest f_hz within 10 % (the modal truth), or -1. */
+int sim_modal_truth(const sim_preset_t *p, double f_hz);
 
 /** NEES e^T P^-1 e of a 6-vector with a 6x6 symmetric positive definite P
  *  (Cholesky). @return 1, or 0 (out untouched) if P is not positive definite. */
