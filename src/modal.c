@@ -88,6 +88,7 @@ static int config_ok(const vpms_modal_config_t *c)
         && c->horizon_s >= 0.0 && isfinite(c->horizon_s)
         && c->k_sigma >= 0.0 && isfinite(c->k_sigma)
         && c->trend_min_s >= 0.0 && isfinite(c->trend_min_s)
+        && c->skip_s >= 0.0 && c->skip_s <= 1.0e6
         /* enough LS rows for the P unknowns, with margin */
         && P + k0 + P + 4u <= (uint32_t)L;
 }
@@ -118,6 +119,7 @@ vpms_status_t vpms_modal_init(vpms_modal_t *m, const vpms_modal_config_t *cfg)
         m->fir[i] /= sum;
     }
     m->k0 = (n - 1u + cfg->decim - 1u) / cfg->decim + 1u + cfg->diff_order;
+    m->n_skip = (uint64_t)(cfg->skip_s * cfg->rate_hz + 0.5);
     m->blk_len = (uint32_t)(cfg->block_s * m->fs_d + 0.5);
     m->lam = cfg->memory_s > 0.0 ? exp(-1.0 / (m->fs_d * cfg->memory_s)) : 1.0;
     for (int i = 0; i < VPMS_MODES; ++i) {
@@ -843,6 +845,10 @@ vpms_status_t vpms_modal_push(vpms_modal_t *m, const double x[3])
     if (!finite3(x)) {
         m->n_rejected++;
         return VPMS_E_NONFINITE;
+    }
+    if (m->n_skip > 0u) {
+        m->n_skip--;
+        return VPMS_OK;
     }
     /* a solve in another context has ended: one held sample per push catches up */
     if (!m->busy && m->hold_n > 0u) {

@@ -37,8 +37,8 @@ static void test_config(void **state)
     assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
     memcpy(&trk2, &trk, sizeof trk);
     const vpms_modal_config_t good = c;
-    vpms_modal_config_t bad[12];
-    for (int i = 0; i < 12; ++i) {
+    vpms_modal_config_t bad[13];
+    for (int i = 0; i < 13; ++i) {
         bad[i] = good;
     }
     bad[0].rate_hz = 0.0;
@@ -53,7 +53,8 @@ static void test_config(void **state)
     bad[9].block_s = 0.1;                      /* 5 decimated samples */
     bad[10].diff_order = 3u;
     bad[11].decim = 2u;                        /* k0 from a 121-tap FIR leaves too few lags */
-    for (int i = 0; i < 12; ++i) {
+    bad[12].skip_s = -1.0;
+    for (int i = 0; i < 13; ++i) {
         assert_int_equal(vpms_modal_init(&trk, &bad[i]), VPMS_E_CONFIG);
         assert_memory_equal(&trk, &trk2, sizeof trk);   /* untouched */
     }

@@ -3,9 +3,13 @@
 against time, with the +-1 sigma band and the truth.
 
 usage: plot_modal.py DIR   (written by `make modal-plot`: build/vpms-modal-mc 20 DIR)
+       plot_modal.py FILE/modes.csv  (vpms-sim's or vpms-log2csv's: the tracker
+                                      attached to the system) -> FILE/../modes.png
 
 Reads DIR/flutter.csv and DIR/three.csv (columns: tools/sim/modal_run.h) and
-writes DIR/modal_flutter.png and DIR/modal_three.png. In the damping panels
+writes DIR/modal_flutter.png and DIR/modal_three.png. A modes.csv (columns:
+tools/sim/run.h) lists the valid modes sorted by frequency at each solve; its
+rows are joined into tracks by frequency (within 10 % of a track's last one). In the damping panels
 the warning threshold (1 %, tools/sim/modal_run.c) is dashed and the times
 with a warning flag are marked.
 Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib).
@@ -57,8 +61,72 @@ def plot(path_csv, path_png, title, threshold):
     plt.close(fig)
 
 
+def tracks_of(d):
+    """Row indices per track: each row joins the track with the nearest last
+    frequency within 10 %, one row per track per solve."""
+    tracks = []
+    for t in np.unique(d["t_s"]):
+        taken = set()
+        for i in np.nonzero(d["t_s"] == t)[0]:
+            f = d["freq_hz"][i]
+            best, bd = None, 0.1
+            for k, tr in enumerate(tracks):
+                if k in taken:
+                    continue
+                rel = abs(f - d["freq_hz"][tr[-1]]) / d["freq_hz"][tr[-1]]
+                if rel < bd:
+                    best, bd = k, rel
+            if best is None:
+                tracks.append([i])
+                best = len(tracks) - 1
+            else:
+                tracks[best].append(i)
+            taken.add(best)
+    return [np.array(tr) for tr in tracks if len(tr) >= 3]
+
+
+def plot_modes(path_csv, path_png):
+    d = np.genfromtxt(path_csv, delimiter=",", names=True)
+    d = np.atleast_1d(d)
+    tracks = tracks_of(d)
+    fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    for k, tr in enumerate(tracks):
+        r = d[tr]
+        c = "C%d" % (k % 10)
+        for row, (key, sig, true, scale) in enumerate((
+                ("freq_hz", "freq_sigma_hz", "freq_true_hz", 1.0),
+                ("damping", "damping_sigma", "damping_true", 100.0))):
+            a = ax[row]
+            v, s = r[key] * scale, r[sig] * scale
+            a.fill_between(r["t_s"], v - s, v + s, color=c, alpha=0.2)
+            a.plot(r["t_s"], v, color=c, lw=1.0,
+                   label="%.2f Hz" % r["freq_hz"][-1] if row == 0 else None)
+            if np.isfinite(r[true]).any():
+                a.plot(r["t_s"], r[true] * scale, color=c, lw=1.0, ls="--")
+            if row == 1:
+                w = (r["flags"].astype(int) & WARN_FLAGS) != 0
+                if w.any():
+                    a.plot(r["t_s"][w], v[w], "v", color="tab:red", ms=3)
+    ax[0].set_ylabel("frequency (Hz)")
+    ax[1].set_ylabel("damping (%)")
+    ax[1].set_xlabel("t (s)")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    ax[0].legend(fontsize=7, loc="best", title="estimate +- 1 sigma (dashed: truth)")
+    fig.suptitle("modal tracker attached to vpms (%s)" % os.path.basename(os.path.dirname(
+        os.path.abspath(path_csv))))
+    fig.tight_layout()
+    fig.savefig(path_png, dpi=110)
+    plt.close(fig)
+
+
 def main():
     d = sys.argv[1] if len(sys.argv) > 1 else "build/modal"
+    if d.endswith(".csv"):
+        png = os.path.join(os.path.dirname(os.path.abspath(d)), "modes.png")
+        plot_modes(d, png)
+        print("plot_modal: %s" % png)
+        return
     plot(os.path.join(d, "flutter.csv"), os.path.join(d, "modal_flutter.png"),
          "flutter onset: 8 Hz mode 3 % -> 0.3 % over 120 s (memory 30 s)", THRESHOLD)
     plot(os.path.join(d, "three.csv"), os.path.join(d, "modal_three.png"),

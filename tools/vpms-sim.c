@@ -139,7 +139,7 @@ static const char *pf(int ok)
 static void print_modes(const sim_run_config_t *rc, const sim_run_result_t *r)
 {
     const vpms_modal_output_t *mo = &r->modal0;
-    printf("\nmodal tracker (run 0, end): %u modes, %u solves, %u ticks not fed, warning %s\n",
+    printf("\nmodal tracker (run 0, end): %u modes, %u solves, %u ticks not fed (output not valid), first 20 s skipped, warning %s\n",
            mo->n_valid, mo->n_solves, mo->n_skipped, mo->warn ? "RAISED" : "none");
     printf("  freq_hz   sigma   damping_%%  sigma   trend_%%/s   truth: freq_hz damping_%%  flags\n");
     for (int i = 0; i < VPMS_MODES; ++i) {

@@ -168,6 +168,9 @@ typedef struct {
     double horizon_s;      /**< trend-warning horizon (s), >= 0 */
     double k_sigma;        /**< sigmas of margin in both warnings, >= 0 */
     double trend_min_s;    /**< the trend warning needs this much slot history (s), >= 0 */
+    double skip_s;         /**< the first skip_s of input (s) are discarded (counted in none):
+                                the source's start-up transient, e.g. ~20 s of filter
+                                convergence behind vpms's outputs; >= 0, default 0 */
 } vpms_modal_config_t;
 
 /** One mode as reported. */
@@ -255,7 +258,8 @@ typedef struct {
     double scr_mn[VPMS_MODAL_P * VPMS_MODAL_P], scr_mf[VPMS_MODAL_P * VPMS_MODAL_P];
     double scr_g[VPMS_MODAL_P * VPMS_MODAL_P], scr_rhs[VPMS_MODAL_P * 9];
     double scr_w[VPMS_MODAL_LAGS + 1];
-    uint64_t n_in;                  /**< accepted input samples */
+    uint64_t n_in;                  /**< accepted input samples (after skip_s) */
+    uint64_t n_skip;                /**< input samples still to discard (skip_s) */
     /* slots */
     uint32_t miss[VPMS_MODES];
     double t_start[VPMS_MODES];
@@ -287,7 +291,7 @@ typedef struct {
  *        significance 2.5 % (f) and 0.6 (zeta), no forgetting, a solve every
  *        25 decimated samples (2 Hz), blocks of 2 s, warmup 10 s, slot gate
  *        10 %, 4 misses, trend memory 30 s after 20 s, warning at 1 %
- *        damping, horizon 20 s, 2 sigma.
+ *        damping, horizon 20 s, 2 sigma, no input skipped.
  * @param[out] cfg filled (VPMS_E_NULL if NULL).
  */
 vpms_status_t vpms_modal_default_config(vpms_modal_config_t *cfg);

@@ -82,6 +82,57 @@ void vlcm_ns_from_msg(const vpms_ns_msg_t *m, vpms_ns_sample_t *s)
     CP(s->a_ns_to_ecef, m->a_ns_to_ecef);
 }
 
+void vlcm_modes_to_msg(const vpms_output_t *o, int64_t seq, vpms_modes_msg_t *m)
+{
+    memset(m, 0, sizeof *m);
+    const vpms_modal_output_t *mo = &o->modal;
+    m->t_us = o->t_us;
+    m->tick = (int64_t)o->tick;
+    m->seq = seq;
+    m->time_s = mo->time_s;
+    m->n_valid = (int32_t)mo->n_valid;
+    m->warn = (int32_t)mo->warn;
+    m->n_solves = (int32_t)mo->n_solves;
+    m->n_skipped = (int32_t)mo->n_skipped;
+    m->n_modes = VPMS_MODES;
+    for (int i = 0; i < 8; ++i) {
+        const vpms_modal_brief_t *b = i < VPMS_MODES ? &mo->mode[i] : NULL;
+        m->flags[i] = b != NULL ? (int32_t)b->flags : 0;
+        m->freq_hz[i] = b != NULL ? b->freq_hz : NAN;
+        m->freq_sigma_hz[i] = b != NULL ? b->freq_sigma_hz : NAN;
+        m->damping[i] = b != NULL ? b->damping : NAN;
+        m->damping_sigma[i] = b != NULL ? b->damping_sigma : NAN;
+        m->trend_per_s[i] = b != NULL ? b->trend_per_s : NAN;
+        m->projected_damping[i] = b != NULL ? b->projected_damping : NAN;
+    }
+}
+
+int vlcm_modes_from_msg(const vpms_modes_msg_t *m, vpms_output_t *o)
+{
+    if (m->n_modes != VPMS_MODES) {
+        return 0;
+    }
+    vpms_modal_output_t *mo = &o->modal;
+    mo->attached = 1u;
+    mo->fresh = 1u;
+    mo->time_s = m->time_s;
+    mo->n_valid = (uint32_t)m->n_valid;
+    mo->warn = (uint32_t)m->warn;
+    mo->n_solves = (uint32_t)m->n_solves;
+    mo->n_skipped = (uint32_t)m->n_skipped;
+    for (int i = 0; i < VPMS_MODES; ++i) {
+        vpms_modal_brief_t *b = &mo->mode[i];
+        b->flags = (uint32_t)m->flags[i];
+        b->freq_hz = m->freq_hz[i];
+        b->freq_sigma_hz = m->freq_sigma_hz[i];
+        b->damping = m->damping[i];
+        b->damping_sigma = m->damping_sigma[i];
+        b->trend_per_s = m->trend_per_s[i];
+        b->projected_damping = m->projected_damping[i];
+    }
+    return 1;
+}
+
 void vlcm_output_to_msg(const vpms_output_t *o, int64_t seq, vpms_output_msg_t *m)
 {
     memset(m, 0, sizeof *m);

@@ -19,6 +19,7 @@
 #include "vpms_output_msg_t.h"
 #include "vpms_health_msg_t.h"
 #include "vpms_truth_msg_t.h"
+#include "vpms_modes_msg_t.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -62,6 +63,13 @@ void vlcm_output_to_msg(const vpms_output_t *o, int64_t seq, vpms_output_msg_t *
  */
 void vlcm_health_to_msg(const vpms_output_t *o, const vlcm_counters_t *pc, int32_t step_status,
                         int64_t seq, vpms_health_msg_t *m);
+
+/** Modal message of a tick (o->modal; slots beyond VPMS_MODES: flags 0, NaN). */
+void vlcm_modes_to_msg(const vpms_output_t *o, int64_t seq, vpms_modes_msg_t *m);
+
+/** Fill o->modal (attached = 1, fresh = 1) from a modal message.
+ *  @return 1, or 0 (o untouched) when n_modes is not VPMS_MODES. */
+int vlcm_modes_from_msg(const vpms_modes_msg_t *m, vpms_output_t *o);
 
 /** Fill the output fields of o from an output message (health, filter left 0). */
 void vlcm_output_from_msg(const vpms_output_msg_t *m, vpms_output_t *o);

@@ -6,9 +6,9 @@
 #include <string.h>
 #include <time.h>
 
-static const char *const k_suffix[6] = {"IMU1", "IMU2", "DS", "NS", "OUTPUT", "HEALTH"};
+static const char *const k_suffix[7] = {"IMU1", "IMU2", "DS", "NS", "OUTPUT", "HEALTH", "MODES"};
 
-enum { CH_OUTPUT = 4, CH_HEALTH = 5 };
+enum { CH_OUTPUT = 4, CH_HEALTH = 5, CH_MODES = 6 };
 
 int64_t vlcm_realtime_us(void)
 {
@@ -32,7 +32,7 @@ void vlcm_channels_default(vlcm_channels_t *ch, const char *prefix)
     if (prefix == NULL) {
         prefix = "VPMS_";
     }
-    for (int i = 0; i < 6; ++i) {
+    for (int i = 0; i < 7; ++i) {
         snprintf(ch->name[i], sizeof ch->name[i], "%s%s", prefix, k_suffix[i]);
     }
 }
@@ -201,6 +201,11 @@ static void publish_cb(void *ctx, const vpms_output_t *out)
         vlcm_output_to_msg(out, p->out_seq++, &m);
         vpms_output_msg_t_publish(p->lcm, p->ch.name[CH_OUTPUT], &m);
         ++p->ticks_published;
+    }
+    if (p->ch.name[CH_MODES][0] != '\0' && out->modal.attached && out->modal.fresh) {
+        vpms_modes_msg_t m;
+        vlcm_modes_to_msg(out, p->modes_seq++, &m);
+        vpms_modes_msg_t_publish(p->lcm, p->ch.name[CH_MODES], &m);
     }
     p->last_publish_utime = vlcm_realtime_us();
 }

@@ -23,7 +23,8 @@
  * (and by the library as missing; a sample that comes later is counted late).
  *
  * Channels: defaults VPMS_IMU1, VPMS_IMU2, VPMS_DS, VPMS_NS, VPMS_OUTPUT,
- * VPMS_HEALTH (a prefix replaces "VPMS_"). A NULL sensor channel = absent.
+ * VPMS_HEALTH, VPMS_MODES (the attached modal tracker's figures at each new
+ * solve; nothing when none is attached) (a prefix replaces "VPMS_"). A NULL sensor channel = absent.
  */
 #ifndef VPMS_PORT_LCM_PORT_H
 #define VPMS_PORT_LCM_PORT_H
@@ -47,10 +48,10 @@ extern "C" {
 #define VLCM_MAX_TICK_ARRIVALS 64
 
 typedef struct {
-    char name[6][64];   /**< IMU1, IMU2, DS, NS, OUTPUT, HEALTH; "" = not used */
+    char name[7][64];   /**< IMU1, IMU2, DS, NS, OUTPUT, HEALTH, MODES; "" = not used */
 } vlcm_channels_t;
 
-/** Channel names PREFIX + {IMU1, IMU2, DS, NS, OUTPUT, HEALTH}; prefix NULL = "VPMS_". */
+/** Channel names PREFIX + {IMU1, IMU2, DS, NS, OUTPUT, HEALTH, MODES}; prefix NULL = "VPMS_". */
 void vlcm_channels_default(vlcm_channels_t *ch, const char *prefix);
 
 typedef struct {
@@ -86,7 +87,7 @@ struct vlcm_port {
     /* publication */
     uint32_t output_every;              /**< publish every N-th tick's output (>= 1) */
     uint32_t health_every;              /**< health every N-th tick (0 = never) */
-    int64_t out_seq, health_seq;
+    int64_t out_seq, health_seq, modes_seq;
     uint64_t ticks_published;
     int64_t last_publish_utime;         /**< CLOCK_REALTIME us after the last publish */
     /* arrivals of the samples delivered since vlcm_port_tick_begin (latency) */

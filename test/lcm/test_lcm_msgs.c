@@ -109,19 +109,67 @@ ROUND_TRIP(vpms_filter_health_msg_t)
 ROUND_TRIP(vpms_sensor_health_msg_t)
 ROUND_TRIP(vpms_health_msg_t)
 ROUND_TRIP(vpms_truth_msg_t)
+ROUND_TRIP(vpms_modes_msg_t)
+
+static double rnd_double(rng_t *r);
+
+/* The output's modal block -> modes message -> encode/decode -> back: bit
+ * for bit (NaN slots included); a message for another VPMS_MODES is refused. */
+static void test_modes_lossless(void **state)
+{
+    (void)state;
+    rng_t r;
+    rng_seed(&r, 1414u);
+    static vpms_output_t o, back;
+    memset(&o, 0, sizeof o);
+    o.t_us = 123456789;
+    o.tick = 123456u;
+    o.modal.attached = 1u;
+    o.modal.fresh = 1u;
+    o.modal.n_valid = VPMS_MODES - 1u;
+    o.modal.warn = VPMS_MODAL_F_WARN_LOW;
+    o.modal.n_solves = 77u;
+    o.modal.n_skipped = 5u;
+    o.modal.time_s = rnd_double(&r);
+    for (int i = 0; i < VPMS_MODES; ++i) {
+        vpms_modal_brief_t *b = &o.modal.mode[i];
+        const int valid = i + 1 < VPMS_MODES;
+        b->flags = valid ? VPMS_MODAL_F_VALID | (uint32_t)i : 0u;
+        b->freq_hz = valid ? rnd_double(&r) : NAN;
+        b->freq_sigma_hz = valid ? rnd_double(&r) : NAN;
+        b->damping = valid ? rnd_double(&r) : NAN;
+        b->damping_sigma = valid ? rnd_double(&r) : NAN;
+        b->trend_per_s = valid ? rnd_double(&r) : NAN;
+        b->projected_damping = valid ? rnd_double(&r) : NAN;
+    }
+    vpms_modes_msg_t m, m2;
+    vlcm_modes_to_msg(&o, 4, &m);
+    assert_int_equal(m.seq, 4);
+    assert_int_equal(m.n_modes, VPMS_MODES);
+    uint8_t buf[2048];
+    const int n = vpms_modes_msg_t_encode(buf, 0, (int)sizeof buf, &m);
+    assert_true(n > 0);
+    assert_int_equal(vpms_modes_msg_t_decode(buf, 0, n, &m2), n);
+    memset(&back, 0, sizeof back);
+    assert_int_equal(vlcm_modes_from_msg(&m2, &back), 1);
+    assert_memory_equal(&o.modal, &back.modal, sizeof o.modal);
+    m2.n_modes = VPMS_MODES + 1;
+    assert_int_equal(vlcm_modes_from_msg(&m2, &back), 0);
+}
 
 /* Fingerprints differ between types: a message of one type on another's
  * channel is rejected, never misread. */
 static void test_fingerprints_distinct(void **state)
 {
     (void)state;
-    const int64_t h[8] = {
+    const int64_t h[9] = {
         __vpms_imu_msg_t_get_hash(),    __vpms_ds_msg_t_get_hash(),
         __vpms_ns_msg_t_get_hash(),     __vpms_output_msg_t_get_hash(),
         __vpms_filter_health_msg_t_get_hash(), __vpms_sensor_health_msg_t_get_hash(),
-        __vpms_health_msg_t_get_hash(), __vpms_truth_msg_t_get_hash()};
-    for (int i = 0; i < 8; ++i) {
-        for (int j = i + 1; j < 8; ++j) {
+        __vpms_health_msg_t_get_hash(), __vpms_truth_msg_t_get_hash(),
+        __vpms_modes_msg_t_get_hash()};
+    for (int i = 0; i < 9; ++i) {
+        for (int j = i + 1; j < 9; ++j) {
             assert_true(h[i] != h[j]);
         }
     }
@@ -254,6 +302,8 @@ int main(void)
         cmocka_unit_test(test_round_trip_vpms_sensor_health_msg_t),
         cmocka_unit_test(test_round_trip_vpms_health_msg_t),
         cmocka_unit_test(test_round_trip_vpms_truth_msg_t),
+        cmocka_unit_test(test_round_trip_vpms_modes_msg_t),
+        cmocka_unit_test(test_modes_lossless),
         cmocka_unit_test(test_fingerprints_distinct),
         cmocka_unit_test(test_conversions_lossless),
     };

@@ -8,7 +8,12 @@
  *   vpms_fast_tick_instr     the 1 kHz context per tick (pushes + vpms_tick), mean
  *   vpms_capture_tick_instr  ... at the epoch ticks (the capture copies)
  *   vpms_apply_tick_instr    ... at the hand-off ticks (the corrections applied)
- *   vpms_epoch_instr         the filter task per epoch (vpms_epoch) */
+ *   vpms_epoch_instr         the filter task per epoch (vpms_epoch)
+ * With a modal tracker attached (vpms_attach_modal, modal.h defaults,
+ * solve_in_push 0, attached before the warm-up: it is solving every 0.5 s):
+ *   vpms_tick_modal_instr       vpms_step per tick, the solves included (mean)
+ *   vpms_fast_tick_modal_instr  the 1 kHz context per tick (push + out.modal)
+ *   vpms_epoch_modal_instr      the filter task per epoch, the solves included (mean) */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,16 +34,26 @@ static vpms_ds_sample_t ds[N_TICKS];
 static vpms_ns_sample_t ns[N_TICKS];
 static int has_ds[N_TICKS], has_ns[N_TICKS];
 static volatile double sink;
+static vpms_modal_t trk;
 
-enum { CASE_STEP, CASE_FAST, CASE_EPOCH, CASE_CAPTURE, CASE_APPLY };
+enum { CASE_STEP, CASE_FAST, CASE_EPOCH, CASE_CAPTURE, CASE_APPLY,
+       CASE_STEP_MODAL, CASE_FAST_MODAL, CASE_EPOCH_MODAL };
 
-static int setup(int split)
+static int setup(int split, int modal)
 {
     vpms_config_t cfg;
     vpms_hal_t hal;
     vpms_output_t out;
     if (sim_scenario_setup(&sc, &sim_preset_paper, 1, 0.1, VPMS_CLOSED_LOOP, &cfg, &sys) != VPMS_OK) {
         return -1;
+    }
+    if (modal) {
+        vpms_modal_config_t mc;
+        (void)vpms_modal_default_config(&mc);
+        mc.solve_in_push = 0u;
+        if (vpms_modal_init(&trk, &mc) != VPMS_OK || vpms_attach_modal(&sys, &trk) != VPMS_OK) {
+            return -1;
+        }
     }
     const int64_t warm_ticks = (int64_t)WARM_S * 1000;
     if (sim_port_init(&port, &sc, (warm_ticks + N_TICKS + 1) * 1000, &hal) != VPMS_OK) {
@@ -134,14 +149,23 @@ int main(int argc, char **argv)
         printf("vpms_capture_tick_instr %d %d\n", CASE_CAPTURE, N_TICKS / 10);
         printf("vpms_apply_tick_instr %d %d\n", CASE_APPLY, N_TICKS / 10);
         printf("vpms_epoch_instr %d %d\n", CASE_EPOCH, N_TICKS / 10);
+        printf("vpms_tick_modal_instr %d %d\n", CASE_STEP_MODAL, N_TICKS);
+        printf("vpms_fast_tick_modal_instr %d %d\n", CASE_FAST_MODAL, N_TICKS);
+        printf("vpms_epoch_modal_instr %d %d\n", CASE_EPOCH_MODAL, N_TICKS / 10);
         return 0;
     }
     if (argc > 1 && strcmp(argv[1], "--report") == 0) {
         return 0;
     }
-    const int c = argc > 1 ? atoi(argv[1]) : CASE_STEP;
-    if (c < CASE_STEP || c > CASE_APPLY || setup(c != CASE_STEP) != 0) {
+    int c = argc > 1 ? atoi(argv[1]) : CASE_STEP;
+    const int modal = c >= CASE_STEP_MODAL;
+    c = modal ? c - CASE_STEP_MODAL : c; /* the modal cases are the first three, attached */
+    if (c < CASE_STEP || c > CASE_APPLY || setup(c != CASE_STEP, modal) != 0) {
         fprintf(stderr, "bench_vpms: bad case or set-up failed\n");
+        return 1;
+    }
+    if (modal && trk.rep.n_solves == 0u) {
+        fprintf(stderr, "bench_vpms: the tracker is not solving\n");
         return 1;
     }
     if (c == CASE_STEP) {

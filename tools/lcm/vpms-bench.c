@@ -93,6 +93,7 @@ static const cli_opt_t OPTS[] = {
     {"--dump", "FILE", "path", "every tick's output and health, LCM-encoded"},
     {"--stats", "FILE", "path", "\"key value\" counters for scripts"},
     {"--quiet", NULL, NULL, "no summary table"},
+    {"--modal", NULL, NULL, "attach the modal tracker (modal.h defaults, first 20 s skipped): MODES messages at each solve"},
     {NULL, NULL, NULL, NULL},
 };
 
@@ -312,7 +313,7 @@ int main(int argc, char **argv)
     double hp_corner = 0.1, duration = 0.0, idle_s = 2.0, start_timeout_s = 30.0;
     long timeout_ms = 100;
     unsigned long long output_every = 1u, health_every = 0u;
-    int check = 0, quiet = 0;
+    int check = 0, quiet = 0, modal = 0;
     const char *config_path = NULL, *csv_path = NULL, *out_log_path = NULL;
     double align_s = 2.0;
     const int pre = cli_prescan(argc, argv, PROG, SYN, PURPOSE, OPTS, 0);
@@ -330,6 +331,10 @@ int main(int argc, char **argv)
         }
         if (strcmp(a, "--quiet") == 0) {
             quiet = 1;
+            continue;
+        }
+        if (strcmp(a, "--modal") == 0) {
+            modal = 1;
             continue;
         }
         ++i; /* cli_prescan: every other option has its value */
@@ -430,6 +435,22 @@ int main(int argc, char **argv)
             return 1;
         }
     }
+    if (modal) {
+        static vpms_modal_t trk; /* caller-owned, outside vpms_t */
+        vpms_modal_config_t mc;
+        (void)vpms_modal_default_config(&mc);
+        mc.rate_hz = (double)cfg.imu_rate_hz;
+        mc.solve_in_push = 0u;
+        mc.skip_s = 20.0;
+        st = vpms_modal_init(&trk, &mc);
+        if (st == VPMS_OK) {
+            st = vpms_attach_modal(&g_sys, &trk);
+        }
+        if (st != VPMS_OK) {
+            fprintf(stderr, "%s: modal tracker: %s\n", PROG, vpms_status_str(st));
+            return 1;
+        }
+    }
     if (check) {
         st = vlcm_ref_init(&g_ref, preset, seed, duration, hp_corner, correction);
         if (st != VPMS_OK) {
@@ -462,6 +483,7 @@ int main(int argc, char **argv)
         /* a replay publishes nothing back into the log */
         ch.name[4][0] = '\0';
         ch.name[5][0] = '\0';
+        ch.name[6][0] = '\0';
     }
     lcm_t *out_lcm = NULL;
     if (out_log_path != NULL) {

@@ -9,7 +9,9 @@
  * when the log holds the simulator's truth, DIR/errors.csv (every N-th tick,
  * default 10 = the filter rate; columns of tools/sim/run.c) and
  * DIR/estimates.csv (every est-every-th tick, default 100, from the health
- * messages). Default DIR: out/.
+ * messages), and DIR/modes.csv when the log holds PREFIX MODES messages (a
+ * modal tracker attached: vpms-bench --modal; the columns of vpms-sim's
+ * modes.csv, the truth columns NaN). Default DIR: out/.
  */
 #include <errno.h>
 #include <math.h>
@@ -129,6 +131,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "vpms-log2csv: cannot read %s: %s\n", log_path, strerror(errno));
         return 1;
     }
+    char ch_modes[128];
+    snprintf(ch_modes, sizeof ch_modes, "%sMODES", prefix);
+    FILE *fm = NULL; /* modes.csv, opened at the first MODES message */
+    uint64_t n_modes = 0;
     uint64_t n_out = 0, n_truth = 0, n_health = 0, n_bad = 0, n_events = 0;
     static vpms_health_msg_t hm;
     for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != NULL;
@@ -164,6 +170,24 @@ int main(int argc, char **argv)
             memcpy(r->filter, hm.filter, sizeof r->filter);
             r->have_health = 1;
             ++n_health;
+        } else if (strcmp(ev->channel, ch_modes) == 0) {
+            vpms_modes_msg_t m;
+            static vpms_output_t o;
+            if (vpms_modes_msg_t_decode(ev->data, 0, len, &m) < 0 || !vlcm_modes_from_msg(&m, &o)) {
+                ++n_bad;
+                continue;
+            }
+            if (fm == NULL) {
+                char mp[4096];
+                snprintf(mp, sizeof mp, "%s/modes.csv", out_dir);
+                if ((mkdir(out_dir, 0777) != 0 && errno != EEXIST) || (fm = fopen(mp, "w")) == NULL) {
+                    fprintf(stderr, "vpms-log2csv: cannot write %s\n", mp);
+                    return 1;
+                }
+                sim_modes_csv_header(fm);
+            }
+            sim_modes_csv_rows(fm, NULL, m.t_us, &o.modal);
+            ++n_modes;
         }
     }
     lcm_eventlog_destroy(log);
@@ -284,6 +308,9 @@ int main(int argc, char **argv)
         }
     }
     int ok = fclose(fo) == 0;
+    if (fm != NULL) {
+        ok &= fclose(fm) == 0;
+    }
     if (fe != NULL) {
         ok &= fclose(fe) == 0;
         ok &= fclose(fs) == 0;
@@ -296,6 +323,9 @@ int main(int argc, char **argv)
     if (fe != NULL) {
         printf(", errors.csv (%llu rows), estimates.csv (%llu rows)", (unsigned long long)n_err,
                (unsigned long long)n_est);
+    }
+    if (fm != NULL) {
+        printf(", modes.csv (%llu solves)", (unsigned long long)n_modes);
     }
     printf("\n");
     return ok ? 0 : 1;

@@ -40,8 +40,13 @@ int sim_modal_truth(const sim_preset_t *p, double f_hz)
     return best;
 }
 
-/* Run 0's modal rows at a new solve (header written by sim_run). */
-static void modes_rows(FILE *f, const sim_preset_t *p, int64_t t_us, const vpms_modal_output_t *mo)
+void sim_modes_csv_header(FILE *f)
+{
+    fprintf(f, "t_s,slot,flags,freq_hz,freq_sigma_hz,damping,damping_sigma,"
+               "trend_per_s,projected_damping,freq_true_hz,damping_true\n");
+}
+
+void sim_modes_csv_rows(FILE *f, const sim_preset_t *p, int64_t t_us, const vpms_modal_output_t *mo)
 {
     for (int i = 0; i < VPMS_MODES; ++i) {
         const vpms_modal_brief_t *b = &mo->mode[i];
@@ -166,8 +171,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
     long nees_n = 0;
     csv_header(rc);
     if (rc->modes_csv != NULL) {
-        fprintf(rc->modes_csv, "t_s,slot,flags,freq_hz,freq_sigma_hz,damping,damping_sigma,"
-                               "trend_per_s,projected_damping,freq_true_hz,damping_true\n");
+        sim_modes_csv_header(rc->modes_csv);
     }
 
     for (unsigned run = 0; run < rc->runs; ++run) {
@@ -186,6 +190,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             (void)vpms_modal_default_config(&mc);
             mc.rate_hz = (double)p->imu_rate_hz;
             mc.solve_in_push = 0u; /* vpms_step solves at the tick's end, vpms_epoch in split */
+            mc.skip_s = 20.0;      /* the outputs' start-up transient (filter convergence) */
             st = vpms_modal_init(&g_modal, &mc);
             if (st == VPMS_OK) {
                 st = vpms_attach_modal(&g_sys, &g_modal);
@@ -250,7 +255,7 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
             ++res->ticks;
             if (run == 0u) {
                 if (rc->modes_csv != NULL && out.modal.fresh) {
-                    modes_rows(rc->modes_csv, p, t_us, &out.modal);
+                    sim_modes_csv_rows(rc->modes_csv, p, t_us, &out.modal);
                 }
                 if (k == n_ticks) {
                     res->modal0 = out.modal;

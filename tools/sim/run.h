@@ -90,8 +90,15 @@ typedef struct {
     vpms_modal_output_t modal0;  /**< run 0: the output's modal block at the end */
 } sim_run_result_t;
 
-/** The preset's wing mode nearest f_hz within 10 % (the modal truth), or -1. */
+/** The preset's wing mode nearest f_hz within 10 % (the modal truth), or -1
+ *  (also for p NULL). */
 int sim_modal_truth(const sim_preset_t *p, double f_hz);
+
+/** modes.csv (vpms-sim, vpms-log2csv): the header; then at each new solve one
+ *  row per valid mode of mo at tick time t_us, with the truth of preset p
+ *  (NaN when p is NULL or no wing mode is within 10 %). */
+void sim_modes_csv_header(FILE *f);
+void sim_modes_csv_rows(FILE *f, const sim_preset_t *p, int64_t t_us, const vpms_modal_output_t *mo);
 
 /** NEES e^T P^-1 e of a 6-vector with a 6x6 symmetric positive definite P
  *  (Cholesky). @return 1, or 0 (out untouched) if P is not positive definite. */
