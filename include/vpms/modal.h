@@ -218,8 +218,8 @@ typedef struct {
  *  (vpms_attach_modal in vpms.h). */
 typedef struct {
     uint32_t attached;     /**< 1: a tracker is attached (else everything below is 0 / NaN) */
-    uint32_t fresh;        /**< 1 at the ticks that refreshed this block (10 Hz); the other
-                                ticks repeat the last refresh */
+    uint32_t fresh;        /**< 1 at the tick a new solve appears (the block is copied from
+                                the tracker's last solve at every tick) */
     uint32_t n_valid;      /**< modes held (valid slots come first, by frequency) */
     uint32_t warn;         /**< OR of the modes' WARN flags (flutter warning) */
     uint32_t n_solves;     /**< solves so far */
