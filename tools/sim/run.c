@@ -496,17 +496,23 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
             continue;
         }
         const int j = sim_modal_truth(rc->preset, b->freq_hz);
-        char ft[32] = "null", zt[32] = "null";
-        if (j >= 0) {
-            snprintf(ft, sizeof ft, "%.9g", rc->preset->wing.mode[j].freq_hz);
-            snprintf(zt, sizeof zt, "%.9g", rc->preset->wing.mode[j].zeta);
+        /* JSON has no NaN: a sigma that could not be computed is null */
+        const double v[7] = {b->freq_hz, b->damping, b->freq_sigma_hz, b->damping_sigma,
+                             j >= 0 ? rc->preset->wing.mode[j].freq_hz : (double)NAN,
+                             j >= 0 ? rc->preset->wing.mode[j].zeta : (double)NAN, b->trend_per_s};
+        char t[7][32];
+        for (int q = 0; q < 7; ++q) {
+            if (isfinite(v[q])) {
+                snprintf(t[q], sizeof t[q], "%.9g", v[q]);
+            } else {
+                snprintf(t[q], sizeof t[q], "null");
+            }
         }
         fprintf(f,
-                "%s\n    {\"freq_hz\": %.9g, \"damping\": %.9g, \"freq_sigma_hz\": %.9g, "
-                "\"damping_sigma\": %.9g, \"freq_true_hz\": %s, \"damping_true\": %s, "
-                "\"trend_per_s\": %.9g, \"flags\": %u}",
-                nm > 0 ? "," : "", b->freq_hz, b->damping, b->freq_sigma_hz, b->damping_sigma, ft, zt,
-                b->trend_per_s, b->flags);
+                "%s\n    {\"freq_hz\": %s, \"damping\": %s, \"freq_sigma_hz\": %s, "
+                "\"damping_sigma\": %s, \"freq_true_hz\": %s, \"damping_true\": %s, "
+                "\"trend_per_s\": %s, \"flags\": %u}",
+                nm > 0 ? "," : "", t[0], t[1], t[2], t[3], t[4], t[5], t[6], b->flags);
         ++nm;
     }
     fprintf(f, "%s],\n", nm > 0 ? "\n  " : "");
