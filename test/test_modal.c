@@ -424,13 +424,41 @@ static void test_attach(void **state)
     (void)vpms_run_tick(&g_sys, &hal, &out);
     assert_int_equal(out.modal.attached, 0);
     assert_true(trk.n_in == n_in);
+    /* split scheduling: vpms_tick only pushes (a due solve waits), vpms_epoch
+     * solves; the same reports as the caller's own tracker fed the split
+     * outputs */
+    assert_int_equal(sim_scenario_setup(&g_sc, p, 4u, 0.1, VPMS_CLOSED_LOOP, &cfg, &g_sys), VPMS_OK);
+    assert_int_equal(sim_port_init(&g_port, &g_sc, n * period_us, &hal), VPMS_OK);
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    assert_int_equal(vpms_modal_init(&trk2, &c), VPMS_OK);
+    assert_int_equal(vpms_attach_modal(&g_sys, &trk), VPMS_OK);
+    uint32_t waited = 0;
+    for (int64_t k = 0; k <= n; ++k) {
+        sim_port_set_time(&g_port, k * period_us);
+        assert_int_equal(vpms_run_tick_split(&g_sys, &hal, &out), VPMS_OK);
+        waited += (uint32_t)vpms_modal_solve_due(&trk);
+        assert_int_equal(vpms_epoch(&g_sys), VPMS_OK);
+        assert_false(vpms_modal_solve_due(&trk));
+        if (out.valid) {
+            assert_int_equal(vpms_modal_push(&trk2, out.dyn_disp_body1_m), VPMS_OK);
+            if (vpms_modal_solve_due(&trk2)) {
+                assert_int_equal(vpms_modal_solve(&trk2), VPMS_OK);
+            }
+        }
+    }
+    (void)vpms_modal_get(&trk, &a);
+    (void)vpms_modal_get(&trk2, &b);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_int_equal(waited, a.n_solves);
+    assert_true(a.n_solves > 40u && a.n_valid >= 1u);
     /* vpms_init detaches */
     assert_int_equal(vpms_attach_modal(&g_sys, &trk), VPMS_OK);
+    const uint64_t n_in2 = trk.n_in;
     assert_int_equal(sim_scenario_setup(&g_sc, p, 3u, 0.1, VPMS_CLOSED_LOOP, &cfg, &g_sys), VPMS_OK);
     assert_int_equal(sim_port_init(&g_port, &g_sc, n * period_us, &hal), VPMS_OK);
     (void)vpms_run_tick(&g_sys, &hal, &out);
     assert_int_equal(out.modal.attached, 0);
-    assert_true(trk.n_in == n_in);
+    assert_true(trk.n_in == n_in2);
 }
 
 int main(void)
