@@ -126,6 +126,7 @@ void modal_flutter_config(vpms_modal_config_t *cfg)
 {
     (void)vpms_modal_default_config(cfg);
     cfg->memory_s = 30.0;
+    cfg->diff_order = 0u;   /* displacement: over 6 x 20 runs earlier and fewer false warnings */
     cfg->trend_memory_s = 60.0;
     cfg->trend_min_s = 40.0;
     cfg->horizon_s = 30.0;

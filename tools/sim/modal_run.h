@@ -49,7 +49,7 @@ int modal_run(const modal_case_t *c, const vpms_modal_config_t *cfg, vpms_modal_
 void modal_accuracy_config(vpms_modal_config_t *cfg);
 
 /** Tracker configuration of the flutter runs: defaults with correlation
- *  memory 30 s, trend memory 60 s, trend warning after 40 s of slot history,
+ *  memory 30 s, no differencing (diff_order 0), trend memory 60 s, trend warning after 40 s of slot history,
  *  horizon 30 s, 1.5 sigma, threshold 1 %. */
 void modal_flutter_config(vpms_modal_config_t *cfg);
 
