@@ -1,9 +1,11 @@
 /*
  * vpms-modal-mc: Monte Carlo of the modal tracker (issue 14), `make modal-mc`.
- * Usage: vpms-modal-mc [RUNS [CSV_DIR]]   (default 20 per campaign)
+ * Usage: vpms-modal-mc [RUNS [CSV_DIR [SEED_SHIFT]]]   (default 20 per campaign)
  *   CSV_DIR: the first flutter-onset run and the first three-mode run as time
  *   series (flutter.csv, three.csv; columns in tools/sim/modal_run.h) for
- *   tools/plot_modal.py
+ *   tools/plot_modal.py; "-": none
+ *   SEED_SHIFT: added to the flutter and constant campaigns' seeds (5000 +
+ *   run, 6000 + run): other sets of runs for the warning statistics
  * Campaigns (tools/sim/modal_run.h), 120 s each, turbulence only:
  *   three     2.2 Hz 1.5 %, 5.5 Hz 3 %, 9.0 Hz 2 %
  *   corners   2 Hz 1 % + 10 Hz 5 %, and 2 Hz 5 % + 10 Hz 1 %
@@ -122,11 +124,12 @@ static int write_series(const char *dir)
 int main(int argc, char **argv)
 {
     const int runs = argc > 1 ? atoi(argv[1]) : 20;
+    const uint64_t shift = argc > 3 ? (uint64_t)strtoull(argv[3], NULL, 10) : 0u;
     if (runs < 1) {
-        fprintf(stderr, "usage: vpms-modal-mc [RUNS [CSV_DIR]]\n");
+        fprintf(stderr, "usage: vpms-modal-mc [RUNS [CSV_DIR [SEED_SHIFT]]]\n");
         return 2;
     }
-    if (argc > 2) {
+    if (argc > 2 && strcmp(argv[2], "-") != 0) {
         if (!write_series(argv[2])) {
             return 1;
         }
@@ -173,7 +176,7 @@ int main(int argc, char **argv)
     double zsum = 0.0, tsum = 0.0;
     for (int r = 0; r < runs; ++r) {
         modal_case_t f;
-        modal_case_flutter(&f, 5000 + (uint64_t)r, 0.03, 0.003);
+        modal_case_flutter(&f, 5000 + shift + (uint64_t)r, 0.03, 0.003);
         modal_result_t res;
         (void)modal_run(&f, &fcfg, &trk, &res);
         if (res.t_warn_watch >= 0.0) {
@@ -190,7 +193,7 @@ int main(int argc, char **argv)
     int fa = 0;
     for (int r = 0; r < runs; ++r) {
         modal_case_t f;
-        modal_case_flutter(&f, 6000 + (uint64_t)r, 0.02, 0.02);
+        modal_case_flutter(&f, 6000 + shift + (uint64_t)r, 0.02, 0.02);
         modal_result_t res;
         (void)modal_run(&f, &fcfg, &trk, &res);
         fa += res.t_warn_watch >= 0.0 || res.t_warn_other >= 0.0;
