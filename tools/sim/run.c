@@ -24,6 +24,42 @@ static vpms_t g_sys;
 static sim_scenario_t g_sc;
 static sim_port_t g_port;
 static sim_fault_hal_t g_fault;
+static vpms_modal_t g_modal;
+
+int sim_modal_truth(const sim_preset_t *p, double f_hz)
+{
+    int best = -1;
+    double bd = 0.1;
+    for (unsigned i = 0; p != NULL && i < p->wing.n_modes && i < SIM_WING_MODES; ++i) {
+        const double d = fabs(f_hz - p->wing.mode[i].freq_hz) / p->wing.mode[i].freq_hz;
+        if (d < bd) {
+            bd = d;
+            best = (int)i;
+        }
+    }
+    return best;
+}
+
+void sim_modes_csv_header(FILE *f)
+{
+    fprintf(f, "t_s,slot,flags,freq_hz,freq_sigma_hz,damping,damping_sigma,"
+               "trend_per_s,projected_damping,freq_true_hz,damping_true\n");
+}
+
+void sim_modes_csv_rows(FILE *f, const sim_preset_t *p, int64_t t_us, const vpms_modal_output_t *mo)
+{
+    for (int i = 0; i < VPMS_MODES; ++i) {
+        const vpms_modal_brief_t *b = &mo->mode[i];
+        if (!(b->flags & VPMS_MODAL_F_VALID)) {
+            continue;
+        }
+        const int j = sim_modal_truth(p, b->freq_hz);
+        fprintf(f, "%.3f,%d,%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", (double)t_us * 1e-6, i,
+                b->flags, b->freq_hz, b->freq_sigma_hz, b->damping, b->damping_sigma, b->trend_per_s,
+                b->projected_damping, j >= 0 ? p->wing.mode[j].freq_hz : (double)NAN,
+                j >= 0 ? p->wing.mode[j].zeta : (double)NAN);
+    }
+}
 
 void sim_run_config_default(sim_run_config_t *rc)
 {
@@ -134,6 +170,9 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
     double nees_sum = 0.0;
     long nees_n = 0;
     csv_header(rc);
+    if (rc->modes_csv != NULL) {
+        sim_modes_csv_header(rc->modes_csv);
+    }
 
     for (unsigned run = 0; run < rc->runs; ++run) {
         const uint64_t seed = sim_run_seed(rc->seed, run);
@@ -145,6 +184,20 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
         }
         if (run == 0u) {
             res->config0 = cfg;
+        }
+        if (rc->modal) {
+            vpms_modal_config_t mc;
+            (void)vpms_modal_default_config(&mc);
+            mc.rate_hz = (double)p->imu_rate_hz;
+            mc.solve_in_push = 0u; /* vpms_step solves at the tick's end, vpms_epoch in split */
+            mc.skip_s = 20.0;      /* the outputs' start-up transient (filter convergence) */
+            st = vpms_modal_init(&g_modal, &mc);
+            if (st == VPMS_OK) {
+                st = vpms_attach_modal(&g_sys, &g_modal);
+            }
+            if (st != VPMS_OK) {
+                return st;
+            }
         }
         vpms_hal_t hal;
         st = sim_port_init(&g_port, &g_sc, end_us, &hal);
@@ -200,6 +253,14 @@ vpms_status_t sim_run(const sim_run_config_t *rc, sim_run_result_t *res)
                 return g_port.last_error;
             }
             ++res->ticks;
+            if (run == 0u) {
+                if (rc->modes_csv != NULL && out.modal.fresh) {
+                    sim_modes_csv_rows(rc->modes_csv, p, t_us, &out.modal);
+                }
+                if (k == n_ticks) {
+                    res->modal0 = out.modal;
+                }
+            }
             const double t_s = (double)t_us * 1e-6;
             if (rc->progress == 1 && k % (int64_t)p->imu_rate_hz == 0) {
                 /* the progress style of tools/sim/cli.c, redrawn on a terminal */
@@ -425,6 +486,36 @@ int sim_write_summary(FILE *f, const sim_run_config_t *rc, const sim_run_result_
                 r->growth_vel_mps[g][2], g + 1 < r->n_growth ? "," : "");
     }
     fprintf(f, "  ],\n");
+    /* run 0's modal tracker at the end (empty when none was attached); the
+     * truth is the preset's nearest wing mode within 10 % (null if none) */
+    fprintf(f, "  \"modes\": [");
+    unsigned nm = 0;
+    for (int i = 0; r->modal0.attached && i < VPMS_MODES; ++i) {
+        const vpms_modal_brief_t *b = &r->modal0.mode[i];
+        if (!(b->flags & VPMS_MODAL_F_VALID)) {
+            continue;
+        }
+        const int j = sim_modal_truth(rc->preset, b->freq_hz);
+        /* JSON has no NaN: a sigma that could not be computed is null */
+        const double v[7] = {b->freq_hz, b->damping, b->freq_sigma_hz, b->damping_sigma,
+                             j >= 0 ? rc->preset->wing.mode[j].freq_hz : (double)NAN,
+                             j >= 0 ? rc->preset->wing.mode[j].zeta : (double)NAN, b->trend_per_s};
+        char t[7][32];
+        for (int q = 0; q < 7; ++q) {
+            if (isfinite(v[q])) {
+                snprintf(t[q], sizeof t[q], "%.9g", v[q]);
+            } else {
+                snprintf(t[q], sizeof t[q], "null");
+            }
+        }
+        fprintf(f,
+                "%s\n    {\"freq_hz\": %s, \"damping\": %s, \"freq_sigma_hz\": %s, "
+                "\"damping_sigma\": %s, \"freq_true_hz\": %s, \"damping_true\": %s, "
+                "\"trend_per_s\": %s, \"flags\": %u}",
+                nm > 0 ? "," : "", t[0], t[1], t[2], t[3], t[4], t[5], t[6], b->flags);
+        ++nm;
+    }
+    fprintf(f, "%s],\n", nm > 0 ? "\n  " : "");
     fprintf(f, "  \"step_errors\": %u,\n", r->step_errors);
     /* the configuration of run 0, every field, by the sections and keys of the
      * configuration file (vpms-config) */
