@@ -1,6 +1,7 @@
 /* CAN / CAN FD codec of the vpms protocol with E2E protection (cancodec.h). */
 #include "vpms/cancodec.h"
 
+#include <math.h>
 #include <string.h>
 
 /* ---- PDU table (the DBC file is generated from it: tools/can/vpms-can-dbc.c) */
@@ -22,17 +23,29 @@ static const char *const sig_ad[] = { "acc_x", "acc_y", "acc_z",
 static const char *const unit_ad[] = { "m/s^2", "m/s^2", "m/s^2", "m", "m", "m" };
 static const char *const sig_sig[] = { "disp_sigma_x", "disp_sigma_y", "disp_sigma_z",
                                        "vel_sigma_x", "vel_sigma_y", "vel_sigma_z" };
+static const char *const sig_rel[] = { "vel_rel_x", "vel_rel_y", "vel_rel_z",
+                                       "acc_rel_x", "acc_rel_y", "acc_rel_z" };
+static const char *const unit_va[] = { "m/s", "m/s", "m/s", "m/s^2", "m/s^2", "m/s^2" };
+static const char *const sig_relsig[] = { "vel_rel_sigma_x", "vel_rel_sigma_y", "vel_rel_sigma_z",
+                                          "acc_rel_sigma_x", "acc_rel_sigma_y", "acc_rel_sigma_z" };
+static const char *const sig_integ[] = { "valid", "integrity", "ds_age", "resets_imu1",
+                                         "resets_imu2", "ns_steps", "clock_steps",
+                                         "coasted_imu1", "coasted_imu2" };
+static const char *const unit_integ[] = { "", "", "s", "", "", "", "", "", "" };
+static const double scale_integ[] = { 1.0, 1.0, VPMS_CAN_AGE_RES_S, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0 };
 static const char *const sig_health[] = { "accepted", "rejected_nonfinite", "rejected_range",
                                           "rejected_time", "rejected_late", "rejected_gate",
-                                          "rejected_full", "missing" };
+                                          "rejected_full", "missing", "rejected_stuck" };
 static const char *const sig_port[] = { "frames", "crc", "repeated", "lost",
                                         "length", "reassembly", "incomplete", "timeout",
                                         "bus_off", "err_passive", "overflow", "reconnect" };
 static const char *const unit_cnt[] = { "", "", "", "", "", "", "", "", "", "", "", "" };
 
 #define FD_HDR 4u
-#define PDU(id, name, nf, nu, len, sig, unit) \
-    { id, name, nf, nu, len, (uint8_t)((1u + 8u + 8u * (nf) + 4u * (nu) + 2u + 5u) / 6u), sig, unit }
+#define PDU_S(id, name, nf, nu, len, sig, unit, scale) \
+    { id, name, nf, nu, len, (uint8_t)((1u + 8u + 8u * (nf) + 4u * (nu) + 2u + 5u) / 6u), sig, unit, \
+      scale }
+#define PDU(id, name, nf, nu, len, sig, unit) PDU_S(id, name, nf, nu, len, sig, unit, NULL)
 
 static const vpms_can_pdu_info_t pdu_table[VPMS_CAN_N_PDU] = {
     PDU(0x100u, "VPMS_IMU1", 6u, 0u, 64u, sig_imu, unit_imu),
@@ -44,10 +57,14 @@ static const vpms_can_pdu_info_t pdu_table[VPMS_CAN_N_PDU] = {
     PDU(0x180u, "VPMS_OUT_DV", 6u, 0u, 64u, sig_dv, unit_pv),
     PDU(0x181u, "VPMS_OUT_AD", 6u, 0u, 64u, sig_ad, unit_ad),
     PDU(0x182u, "VPMS_OUT_SIG", 6u, 0u, 64u, sig_sig, unit_pv),
-    PDU(0x190u, "VPMS_HEALTH_IMU1", 0u, 8u, 48u, sig_health, unit_cnt),
-    PDU(0x191u, "VPMS_HEALTH_IMU2", 0u, 8u, 48u, sig_health, unit_cnt),
-    PDU(0x192u, "VPMS_HEALTH_DS", 0u, 8u, 48u, sig_health, unit_cnt),
-    PDU(0x193u, "VPMS_HEALTH_NS", 0u, 8u, 48u, sig_health, unit_cnt),
+    PDU(0x183u, "VPMS_OUT_REL", 6u, 0u, 64u, sig_rel, unit_va),
+    PDU(0x184u, "VPMS_OUT_RELSIG", 6u, 0u, 64u, sig_relsig, unit_va),
+    PDU_S(0x185u, "VPMS_OUT_INTEG", 0u, (unsigned)VPMS_CAN_N_IN, 48u, sig_integ, unit_integ,
+          scale_integ),
+    PDU(0x190u, "VPMS_HEALTH_IMU1", 0u, 9u, 48u, sig_health, unit_cnt),
+    PDU(0x191u, "VPMS_HEALTH_IMU2", 0u, 9u, 48u, sig_health, unit_cnt),
+    PDU(0x192u, "VPMS_HEALTH_DS", 0u, 9u, 48u, sig_health, unit_cnt),
+    PDU(0x193u, "VPMS_HEALTH_NS", 0u, 9u, 48u, sig_health, unit_cnt),
     PDU(0x194u, "VPMS_PORT_HEALTH", 0u, 12u, 64u, sig_port, unit_cnt),
     PDU(0x1F0u, "VPMS_FLOW", 0u, 0u, 12u, sig_port, unit_cnt),
 };
@@ -361,6 +378,24 @@ static void health_u32(const vpms_sensor_health_t *h, uint32_t *u)
     u[5] = h->rejected_gate;
     u[6] = h->rejected_full;
     u[7] = h->missing;
+    u[8] = h->rejected_stuck;
+}
+
+uint32_t vpms_can_age_to_raw(double age_s)
+{
+    if (!(age_s >= 0.0)) {          /* NaN or negative: no meaningful age */
+        return VPMS_CAN_AGE_NA;
+    }
+    const double steps = age_s / VPMS_CAN_AGE_RES_S;
+    if (steps >= (double)VPMS_CAN_AGE_MAX - 0.5) {
+        return VPMS_CAN_AGE_MAX;    /* "at least": also +Inf */
+    }
+    return (uint32_t)(steps + 0.5);
+}
+
+double vpms_can_age_from_raw(uint32_t raw)
+{
+    return raw == VPMS_CAN_AGE_NA ? (double)NAN : (double)raw * VPMS_CAN_AGE_RES_S;
 }
 
 vpms_status_t vpms_can_encode_output(vpms_can_tx_t *tx, const vpms_output_t *out, int with_health,
@@ -370,14 +405,18 @@ vpms_status_t vpms_can_encode_output(vpms_can_tx_t *tx, const vpms_output_t *out
     if (tx == NULL || out == NULL || frames == NULL || n_frames == NULL) {
         return VPMS_E_NULL;
     }
-    static const unsigned pdus[7] = { VPMS_CAN_PDU_OUT_DV, VPMS_CAN_PDU_OUT_AD,
-                                      VPMS_CAN_PDU_OUT_SIG, VPMS_CAN_PDU_HEALTH_IMU1,
-                                      VPMS_CAN_PDU_HEALTH_IMU2, VPMS_CAN_PDU_HEALTH_DS,
-                                      VPMS_CAN_PDU_HEALTH_NS };
-    vpms_can_payload_t p[7];
+    enum { N_OUT = 6, N_ALL = N_OUT + VPMS_N_SENSORS };
+    static const unsigned pdus[N_ALL] = { VPMS_CAN_PDU_OUT_DV, VPMS_CAN_PDU_OUT_AD,
+                                          VPMS_CAN_PDU_OUT_SIG, VPMS_CAN_PDU_OUT_REL,
+                                          VPMS_CAN_PDU_OUT_RELSIG, VPMS_CAN_PDU_OUT_INTEG,
+                                          VPMS_CAN_PDU_HEALTH_IMU1, VPMS_CAN_PDU_HEALTH_IMU2,
+                                          VPMS_CAN_PDU_HEALTH_DS, VPMS_CAN_PDU_HEALTH_NS };
+    vpms_can_payload_t p[N_ALL];
     memset(p, 0, sizeof p);
-    for (int k = 0; k < 7; ++k) {
+    for (int k = 0; k < N_ALL; ++k) {
         p[k].t_us = out->t_us;
+        /* every output frame says on its own whether its values may be used */
+        p[k].status = (k < N_OUT && !out->valid) ? (uint8_t)VPMS_CAN_STATUS_FAULT : 0u;
     }
     for (int i = 0; i < 3; ++i) {
         p[0].f64[i] = out->disp_body1_m[i];
@@ -386,11 +425,79 @@ vpms_status_t vpms_can_encode_output(vpms_can_tx_t *tx, const vpms_output_t *out
         p[1].f64[3 + i] = out->dyn_disp_body1_m[i];
         p[2].f64[i] = out->disp_sigma_m[i];
         p[2].f64[3 + i] = out->vel_sigma_mps[i];
+        p[3].f64[i] = out->vel_rel_body1_mps[i];
+        p[3].f64[3 + i] = out->acc_rel_body1_mps2[i];
+        p[4].f64[i] = out->vel_rel_sigma_mps[i];
+        p[4].f64[3 + i] = out->acc_rel_sigma_mps2[i];
     }
+    uint32_t *in = p[5].u32;
+    in[VPMS_CAN_IN_VALID] = out->valid ? 1u : 0u;
+    in[VPMS_CAN_IN_INTEGRITY] = out->integrity;
+    in[VPMS_CAN_IN_DS_AGE] = vpms_can_age_to_raw(out->ds_age_s);
+    in[VPMS_CAN_IN_RESETS1] = out->counters.resets[VPMS_IMU1];
+    in[VPMS_CAN_IN_RESETS2] = out->counters.resets[VPMS_IMU2];
+    in[VPMS_CAN_IN_NS_STEPS] = out->counters.ns_steps;
+    in[VPMS_CAN_IN_CLOCK_STEPS] = out->counters.clock_steps;
+    in[VPMS_CAN_IN_COASTED1] = out->counters.coasted_ticks[VPMS_IMU1];
+    in[VPMS_CAN_IN_COASTED2] = out->counters.coasted_ticks[VPMS_IMU2];
     for (int s = 0; s < VPMS_N_SENSORS; ++s) {
-        health_u32(&out->health[s], p[3 + s].u32);
+        health_u32(&out->health[s], p[N_OUT + s].u32);
     }
-    return encode_many(tx, pdus, p, with_health ? 7u : 3u, classic, frames, max_frames, n_frames);
+    return encode_many(tx, pdus, p, with_health ? (size_t)N_ALL : (size_t)N_OUT, classic, frames,
+                       max_frames, n_frames);
+}
+
+vpms_status_t vpms_can_decode_output(unsigned pdu, const vpms_can_payload_t *p,
+                                     vpms_output_t *out)
+{
+    if (p == NULL || out == NULL) {
+        return VPMS_E_NULL;
+    }
+    double *a = NULL, *b = NULL;   /* the two 3-vectors of a 6-double output PDU */
+    switch (pdu) {
+    case VPMS_CAN_PDU_OUT_DV: a = out->disp_body1_m; b = out->vel_body1_mps; break;
+    case VPMS_CAN_PDU_OUT_AD: a = out->acc_body1_mps2; b = out->dyn_disp_body1_m; break;
+    case VPMS_CAN_PDU_OUT_SIG: a = out->disp_sigma_m; b = out->vel_sigma_mps; break;
+    case VPMS_CAN_PDU_OUT_REL: a = out->vel_rel_body1_mps; b = out->acc_rel_body1_mps2; break;
+    case VPMS_CAN_PDU_OUT_RELSIG: a = out->vel_rel_sigma_mps; b = out->acc_rel_sigma_mps2; break;
+    case VPMS_CAN_PDU_OUT_INTEG:
+    case VPMS_CAN_PDU_HEALTH_IMU1:
+    case VPMS_CAN_PDU_HEALTH_IMU2:
+    case VPMS_CAN_PDU_HEALTH_DS:
+    case VPMS_CAN_PDU_HEALTH_NS: break;
+    default: return VPMS_E_RANGE;
+    }
+    out->t_us = p->t_us;
+    if (a != NULL) {
+        for (int i = 0; i < 3; ++i) {
+            a[i] = p->f64[i];
+            b[i] = p->f64[3 + i];
+        }
+    } else if (pdu == VPMS_CAN_PDU_OUT_INTEG) {
+        const uint32_t *in = p->u32;
+        out->valid = in[VPMS_CAN_IN_VALID] != 0u;
+        out->integrity = in[VPMS_CAN_IN_INTEGRITY];
+        out->ds_age_s = vpms_can_age_from_raw(in[VPMS_CAN_IN_DS_AGE]);
+        out->counters.resets[VPMS_IMU1] = in[VPMS_CAN_IN_RESETS1];
+        out->counters.resets[VPMS_IMU2] = in[VPMS_CAN_IN_RESETS2];
+        out->counters.ns_steps = in[VPMS_CAN_IN_NS_STEPS];
+        out->counters.clock_steps = in[VPMS_CAN_IN_CLOCK_STEPS];
+        out->counters.coasted_ticks[VPMS_IMU1] = in[VPMS_CAN_IN_COASTED1];
+        out->counters.coasted_ticks[VPMS_IMU2] = in[VPMS_CAN_IN_COASTED2];
+    } else {
+        vpms_sensor_health_t *h = &out->health[pdu - (unsigned)VPMS_CAN_PDU_HEALTH_IMU1];
+        const uint32_t *u = p->u32;
+        h->accepted = u[0];
+        h->rejected_nonfinite = u[1];
+        h->rejected_range = u[2];
+        h->rejected_time = u[3];
+        h->rejected_late = u[4];
+        h->rejected_gate = u[5];
+        h->rejected_full = u[6];
+        h->missing = u[7];
+        h->rejected_stuck = u[8];
+    }
+    return VPMS_OK;
 }
 
 /* ---- receiver ------------------------------------------------------------- */

@@ -11,6 +11,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <string.h>
 
 #include "can/can_run.h"
@@ -27,6 +28,11 @@ typedef struct {
     int64_t drop_ds_from_us, drop_ds_to_us;   /* DS frames of samples in [from, to) lost */
     unsigned dropped;
     uint64_t flows;
+    /* a monitor decoding the runner's output frames (what a recorder on the bus sees) */
+    vpms_can_rx_t mon;
+    vpms_output_t seen;       /* the last output, assembled from its PDUs */
+    uint64_t out_sets;        /* OUT_INTEG PDUs decoded */
+    uint64_t fault_frames;    /* output frames flagged FAULT */
 } loop_t;
 
 static can_sim_t g_prod;
@@ -108,6 +114,13 @@ static int loop_send(void *ctx, const vpms_can_frame_t *f)
     if (f->id == vpms_can_pdu_info(VPMS_CAN_PDU_FLOW)->id) {
         ++L->flows;
     }
+    unsigned pdu;
+    vpms_can_payload_t p;
+    if (vpms_can_rx_frame(&L->mon, f, &pdu, &p) == VPMS_OK &&
+        vpms_can_decode_output(pdu, &p, &L->seen) == VPMS_OK) {
+        L->out_sets += pdu == VPMS_CAN_PDU_OUT_INTEG;
+        L->fault_frames += (p.status & VPMS_CAN_STATUS_FAULT) != 0u;
+    }
     return 0;
 }
 
@@ -132,6 +145,7 @@ static void run_case(double duration, int classic, int shuffle, unsigned crc, un
     g_loop.prod = &g_prod;
     g_loop.shuffle = shuffle;
     rng_seed(&g_loop.rng, 99u);
+    vpms_can_rx_init(&g_loop.mon);
     g_loop.drop_ds_from_us = drop_from;
     g_loop.drop_ds_to_us = drop_to;
     can_bus_t bus = { &g_loop, loop_recv, loop_send, NULL, loop_wall };
@@ -156,6 +170,27 @@ static void assert_clean(const can_run_result_t *off, const can_run_result_t *r)
     assert_int_equal(r->step_errors, off->step_errors);
 }
 
+/* The last output as the monitor decoded it from the bus equals the runner's:
+ * values bit for bit, integrity and counters exactly, ds_age to its 1 ms step. */
+static void assert_monitor_saw(const can_run_result_t *r)
+{
+    const vpms_output_t *a = &g_loop.seen, *b = &r->last;
+    assert_int_equal(g_loop.mon.e2e[VPMS_CAN_PDU_OUT_INTEG].lost, 0u);
+    assert_int_equal(a->t_us, b->t_us);
+    assert_memory_equal(a->disp_body1_m, b->disp_body1_m, sizeof b->disp_body1_m);
+    assert_memory_equal(a->dyn_disp_body1_m, b->dyn_disp_body1_m, sizeof b->dyn_disp_body1_m);
+    assert_memory_equal(a->vel_sigma_mps, b->vel_sigma_mps, sizeof b->vel_sigma_mps);
+    assert_memory_equal(a->vel_rel_body1_mps, b->vel_rel_body1_mps, sizeof b->vel_rel_body1_mps);
+    assert_memory_equal(a->acc_rel_body1_mps2, b->acc_rel_body1_mps2, sizeof b->acc_rel_body1_mps2);
+    assert_memory_equal(a->vel_rel_sigma_mps, b->vel_rel_sigma_mps, sizeof b->vel_rel_sigma_mps);
+    assert_memory_equal(a->acc_rel_sigma_mps2, b->acc_rel_sigma_mps2, sizeof b->acc_rel_sigma_mps2);
+    assert_memory_equal(&a->counters, &b->counters, sizeof b->counters);
+    assert_int_equal(a->integrity, b->integrity);
+    assert_int_equal(a->valid, b->valid);
+    assert_true(fabs(a->ds_age_s - b->ds_age_s) <= 0.5e-3 + 1e-12);
+    /* health goes out every 10th update: the last one sent, not necessarily the last tick */
+}
+
 static void test_fd_lockstep_equals_offline(void **state)
 {
     (void)state;
@@ -168,6 +203,11 @@ static void test_fd_lockstep_equals_offline(void **state)
     assert_int_equal(r.health[VPMS_SENSOR_IMU1].accepted, 3001u);
     assert_int_equal(r.health[VPMS_SENSOR_IMU1].missing, 0u);
     assert_true(g_loop.flows >= 300u);
+    assert_int_equal(g_loop.out_sets, 301u);   /* one output set per filter update */
+    assert_monitor_saw(&r);
+    assert_true(r.last.valid);
+    assert_true(g_loop.seen.ds_age_s <= 0.011);
+    assert_true(g_loop.fault_frames % 6u == 0u);
 }
 
 static void test_classic_shuffled_equals_offline(void **state)
@@ -209,6 +249,13 @@ static void test_stall_timeout(void **state)
     assert_int_equal(r.ph[VPMS_CAN_PH_TIMEOUT], 51u);
     assert_int_equal(r.health[VPMS_SENSOR_IMU1].accepted, 2001u);
     assert_int_equal(r.health[VPMS_SENSOR_DS].accepted, off.health[VPMS_SENSOR_DS].accepted - 51u);
+    /* on the bus: the output flagged DS-stale, with the DS age of the outage */
+    assert_monitor_saw(&r);
+    assert_false(g_loop.seen.valid);
+    assert_true(g_loop.seen.integrity & VPMS_INV_DS_STALE);
+    assert_true(g_loop.seen.ds_age_s > 0.49 && g_loop.seen.ds_age_s < 0.52);
+    /* the six frames of an invalid output are all flagged, the last one among them */
+    assert_true(g_loop.fault_frames >= 6u && g_loop.fault_frames % 6u == 0u);
 }
 
 int main(void)

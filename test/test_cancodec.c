@@ -179,23 +179,37 @@ static void test_output_roundtrip(void **state)
         out.dyn_disp_body1_m[i] = any_double(&r);
         out.disp_sigma_m[i] = any_double(&r);
         out.vel_sigma_mps[i] = any_double(&r);
+        out.vel_rel_body1_mps[i] = any_double(&r);
+        out.acc_rel_body1_mps2[i] = any_double(&r);
+        out.vel_rel_sigma_mps[i] = any_double(&r);
+        out.acc_rel_sigma_mps2[i] = any_double(&r);
     }
     for (int s = 0; s < VPMS_N_SENSORS; ++s) {
         out.health[s].accepted = (uint32_t)rng_u64(&r);
         out.health[s].missing = 0xFFFFFFFFu - (uint32_t)s;
         out.health[s].rejected_gate = (uint32_t)s + 1u;
+        out.health[s].rejected_stuck = 7u * (uint32_t)s + 3u;
     }
+    out.integrity = VPMS_INV_COAST_IMU2 | VPMS_INV_SETTLING;
+    out.valid = 0;
+    out.ds_age_s = 0.5;
+    out.counters.resets[VPMS_IMU1] = 2u;
+    out.counters.coasted_ticks[VPMS_IMU2] = 0xFFFFFFFFu;
     for (int classic = 0; classic <= 1; ++classic) {
         vpms_can_tx_t tx;
         vpms_can_rx_t rx;
         vpms_can_tx_init(&tx);
         vpms_can_rx_init(&rx);
-        vpms_can_frame_t fr[80];
+        vpms_can_frame_t fr[96];
         size_t n;
         assert_int_equal(vpms_can_encode_output(&tx, &out, 1, classic, fr, 6, &n), VPMS_E_SIZE);
         assert_int_equal(tx.counter[VPMS_CAN_PDU_OUT_DV], 0u);   /* untouched */
-        assert_int_equal(vpms_can_encode_output(&tx, &out, 1, classic, fr, 80, &n), VPMS_OK);
-        assert_int_equal(n, classic ? 3u * 10u + 4u * 8u : 7u);
+        assert_int_equal(vpms_can_encode_output(&tx, &out, 1, classic, fr, classic ? 89u : 9u, &n),
+                         VPMS_E_SIZE);   /* one frame short */
+        assert_int_equal(vpms_can_encode_output(&tx, &out, 1, classic, fr, 96, &n), VPMS_OK);
+        assert_int_equal(n, classic ? 5u * 10u + 8u + 4u * 8u : 10u);
+        vpms_output_t dec;
+        memset(&dec, 0, sizeof dec);
         unsigned seen = 0;
         for (size_t i = 0; i < n; ++i) {
             unsigned pdu;
@@ -206,6 +220,9 @@ static void test_output_roundtrip(void **state)
             }
             assert_int_equal(st, VPMS_OK);
             assert_int_equal(p.t_us, out.t_us);
+            /* output frames flag themselves FAULT while the output is invalid */
+            assert_int_equal(p.status, pdu <= VPMS_CAN_PDU_OUT_INTEG ? VPMS_CAN_STATUS_FAULT : 0u);
+            assert_int_equal(vpms_can_decode_output(pdu, &p, &dec), VPMS_OK);
             ++seen;
             for (int a = 0; a < 3; ++a) {
                 if (pdu == VPMS_CAN_PDU_OUT_DV) {
@@ -217,17 +234,151 @@ static void test_output_roundtrip(void **state)
                 } else if (pdu == VPMS_CAN_PDU_OUT_SIG) {
                     assert_true(same_bits(&p.f64[a], &out.disp_sigma_m[a], 8));
                     assert_true(same_bits(&p.f64[3 + a], &out.vel_sigma_mps[a], 8));
+                } else if (pdu == VPMS_CAN_PDU_OUT_REL) {
+                    assert_true(same_bits(&p.f64[a], &out.vel_rel_body1_mps[a], 8));
+                    assert_true(same_bits(&p.f64[3 + a], &out.acc_rel_body1_mps2[a], 8));
+                } else if (pdu == VPMS_CAN_PDU_OUT_RELSIG) {
+                    assert_true(same_bits(&p.f64[a], &out.vel_rel_sigma_mps[a], 8));
+                    assert_true(same_bits(&p.f64[3 + a], &out.acc_rel_sigma_mps2[a], 8));
                 }
+            }
+            if (pdu == VPMS_CAN_PDU_OUT_INTEG) {
+                assert_int_equal(p.u32[VPMS_CAN_IN_VALID], 0u);
+                assert_int_equal(p.u32[VPMS_CAN_IN_INTEGRITY], 0x402u);   /* bits 1 and 10 */
+                assert_int_equal(p.u32[VPMS_CAN_IN_DS_AGE], 500u);        /* ms */
+                assert_int_equal(p.u32[VPMS_CAN_IN_RESETS1], 2u);
+                assert_int_equal(p.u32[VPMS_CAN_IN_COASTED2], 0xFFFFFFFFu);
             }
             if (pdu >= VPMS_CAN_PDU_HEALTH_IMU1 && pdu <= VPMS_CAN_PDU_HEALTH_NS) {
                 const vpms_sensor_health_t *h = &out.health[pdu - VPMS_CAN_PDU_HEALTH_IMU1];
                 assert_int_equal(p.u32[0], h->accepted);
                 assert_int_equal(p.u32[5], h->rejected_gate);
                 assert_int_equal(p.u32[7], h->missing);
+                assert_int_equal(p.u32[8], h->rejected_stuck);
             }
         }
-        assert_int_equal(seen, 7u);
+        assert_int_equal(seen, 10u);
+        /* the decoded output: every field the frames carry, bit for bit */
+        assert_int_equal(dec.t_us, out.t_us);
+        assert_true(same_bits(dec.disp_body1_m, out.disp_body1_m, sizeof out.disp_body1_m));
+        assert_true(same_bits(dec.vel_body1_mps, out.vel_body1_mps, sizeof out.vel_body1_mps));
+        assert_true(same_bits(dec.acc_body1_mps2, out.acc_body1_mps2, sizeof out.acc_body1_mps2));
+        assert_true(same_bits(dec.dyn_disp_body1_m, out.dyn_disp_body1_m, sizeof out.dyn_disp_body1_m));
+        assert_true(same_bits(dec.disp_sigma_m, out.disp_sigma_m, sizeof out.disp_sigma_m));
+        assert_true(same_bits(dec.vel_sigma_mps, out.vel_sigma_mps, sizeof out.vel_sigma_mps));
+        assert_true(same_bits(dec.vel_rel_body1_mps, out.vel_rel_body1_mps, sizeof out.vel_rel_body1_mps));
+        assert_true(same_bits(dec.acc_rel_body1_mps2, out.acc_rel_body1_mps2,
+                              sizeof out.acc_rel_body1_mps2));
+        assert_true(same_bits(dec.vel_rel_sigma_mps, out.vel_rel_sigma_mps, sizeof out.vel_rel_sigma_mps));
+        assert_true(same_bits(dec.acc_rel_sigma_mps2, out.acc_rel_sigma_mps2,
+                              sizeof out.acc_rel_sigma_mps2));
+        assert_memory_equal(dec.health, out.health, sizeof out.health);
+        assert_memory_equal(&dec.counters, &out.counters, sizeof out.counters);
+        assert_int_equal(dec.integrity, out.integrity);
+        assert_int_equal(dec.valid, 0);
+        assert_true(dec.ds_age_s == 0.5);
     }
+}
+
+/* Integrity on the bus with real numbers: ds_age's 1 ms resolution (rounding
+ * bound reached, not exceeded), saturation, NaN / negative -> not available;
+ * every VPMS_INV_* pattern and the valid flag; non-finite vibration values
+ * (NaN payload, infinities) carried bit for bit. */
+static void test_output_integrity(void **state)
+{
+    (void)state;
+    /* fixed points: value -> raw -> value */
+    static const struct { double age; uint32_t raw; double back; } k[] = {
+        { 0.0, 0u, 0.0 },            { -0.0, 0u, 0.0 },
+        { 0.00049, 0u, 0.0 },        { 0.00051, 1u, 0.001 },
+        { 0.01, 10u, 0.01 },         { 0.0123456, 12u, 0.012 },
+        { 1.9996, 2000u, 2.0 },      { 3600.0, 3600000u, 3600.0 },
+        { 4294967.2934, 4294967293u, 4294967.293 },
+        { 4294967.294, VPMS_CAN_AGE_MAX, 4294967.294 },      /* saturates: "at least" */
+        { 1e9, VPMS_CAN_AGE_MAX, 4294967.294 },
+        { INFINITY, VPMS_CAN_AGE_MAX, 4294967.294 },
+    };
+    for (size_t i = 0; i < sizeof k / sizeof k[0]; ++i) {
+        assert_int_equal(vpms_can_age_to_raw(k[i].age), k[i].raw);
+        assert_true(fabs(vpms_can_age_from_raw(k[i].raw) - k[i].back) <= 1e-6);
+    }
+    assert_int_equal(vpms_can_age_to_raw(NAN), VPMS_CAN_AGE_NA);
+    assert_int_equal(vpms_can_age_to_raw(-1e-9), VPMS_CAN_AGE_NA);
+    assert_int_equal(vpms_can_age_to_raw(-INFINITY), VPMS_CAN_AGE_NA);
+    assert_true(isnan(vpms_can_age_from_raw(VPMS_CAN_AGE_NA)));
+    /* random ages 0..1e6 s: error within half a step, and the bound is reached */
+    rng_t r;
+    rng_seed(&r, 79u);
+    double worst = 0.0;
+    for (int i = 0; i < 20000; ++i) {
+        const double age = (double)(rng_u64(&r) >> 11) * 0x1p-53 * (i % 2 ? 1e6 : 10.0);
+        const double e = fabs(vpms_can_age_from_raw(vpms_can_age_to_raw(age)) - age);
+        assert_true(e <= 0.5 * VPMS_CAN_AGE_RES_S + 1e-9);
+        worst = fmax(worst, e);
+    }
+    assert_true(worst > 0.49 * VPMS_CAN_AGE_RES_S);
+    /* through frames: every integrity bit pattern, valid or not */
+    vpms_can_tx_t tx;
+    vpms_can_rx_t rx;
+    vpms_can_tx_init(&tx);
+    vpms_can_rx_init(&rx);
+    vpms_output_t out;
+    memset(&out, 0, sizeof out);
+    uint64_t qnan_bits = 0x7FF8000000012345ull;
+    double qnan;
+    memcpy(&qnan, &qnan_bits, sizeof qnan);
+    for (uint32_t bits = 0; bits < (1u << 12); bits += 7u) {
+        for (int classic = 0; classic <= 1; ++classic) {
+            out.t_us = (int64_t)bits * 10000;
+            out.integrity = bits;
+            out.valid = bits == 0u;
+            out.ds_age_s = (double)bits * 0.0107;
+            out.vel_rel_body1_mps[0] = qnan;
+            out.vel_rel_body1_mps[1] = -INFINITY;
+            out.vel_rel_body1_mps[2] = -0.0;
+            out.acc_rel_body1_mps2[0] = 12.3456789;
+            out.acc_rel_sigma_mps2[2] = NAN;
+            vpms_can_frame_t fr[96];
+            size_t n;
+            assert_int_equal(vpms_can_encode_output(&tx, &out, 0, classic, fr, 96, &n), VPMS_OK);
+            assert_int_equal(n, classic ? 58u : 6u);
+            vpms_output_t dec;
+            memset(&dec, 0xA5, sizeof dec);
+            unsigned got = 0;
+            for (size_t i = 0; i < n; ++i) {
+                unsigned pdu;
+                vpms_can_payload_t p;
+                const vpms_status_t st = vpms_can_rx_frame(&rx, &fr[i], &pdu, &p);
+                if (st == VPMS_E_EMPTY) {
+                    continue;
+                }
+                assert_int_equal(st, VPMS_OK);
+                assert_int_equal(p.status, out.valid ? 0u : VPMS_CAN_STATUS_FAULT);
+                assert_int_equal(vpms_can_decode_output(pdu, &p, &dec), VPMS_OK);
+                got |= 1u << (pdu - VPMS_CAN_PDU_OUT_DV);
+            }
+            assert_int_equal(got, 0x3Fu);   /* the six output PDUs */
+            assert_int_equal(dec.integrity, bits);
+            assert_int_equal(dec.valid, bits == 0u);
+            assert_true(fabs(dec.ds_age_s - out.ds_age_s) <= 0.5e-3 + 1e-12);
+            assert_true(same_bits(dec.vel_rel_body1_mps, out.vel_rel_body1_mps,
+                                  sizeof out.vel_rel_body1_mps));
+            assert_true(same_bits(dec.acc_rel_body1_mps2, out.acc_rel_body1_mps2,
+                                  sizeof out.acc_rel_body1_mps2));
+            assert_true(same_bits(dec.acc_rel_sigma_mps2, out.acc_rel_sigma_mps2,
+                                  sizeof out.acc_rel_sigma_mps2));
+        }
+    }
+    /* a non-output PDU: refused, out untouched */
+    vpms_can_payload_t p;
+    memset(&p, 0, sizeof p);
+    vpms_output_t before = out;
+    assert_int_equal(vpms_can_decode_output(VPMS_CAN_PDU_IMU1, &p, &out), VPMS_E_RANGE);
+    assert_int_equal(vpms_can_decode_output(VPMS_CAN_PDU_PORT_HEALTH, &p, &out), VPMS_E_RANGE);
+    assert_int_equal(vpms_can_decode_output(VPMS_CAN_N_PDU, &p, &out), VPMS_E_RANGE);
+    assert_memory_equal(&before, &out, sizeof out);
+    assert_int_equal(vpms_can_decode_output(VPMS_CAN_PDU_OUT_DV, NULL, &out), VPMS_E_NULL);
+    assert_int_equal(vpms_can_decode_output(VPMS_CAN_PDU_OUT_DV, &p, NULL), VPMS_E_NULL);
 }
 
 /* Classic frames of all four sensors, merged in random interleavings that keep
@@ -768,7 +919,25 @@ static void test_dbc_agrees(void **state)
             }
             for (unsigned i = 0; i < in->n_u32; ++i) {
                 assert_non_null(s = dbc_sig(m, in->sig[in->n_f64 + i]));
-                assert_true(dbc_phys(s, d) == (double)p.u32[i]);
+                const double sc = in->scale != NULL ? in->scale[i] : 1.0;
+                assert_true(s->scale == sc);
+                assert_true(dbc_phys(s, d) == (double)p.u32[i] * sc);
+            }
+            if (k == VPMS_CAN_PDU_OUT_INTEG) {
+                /* a tool reading ds_age with the DBC gets seconds to the codec's resolution */
+                assert_non_null(s = dbc_sig(m, "ds_age"));
+                assert_string_equal(s->unit, "s");
+                assert_true(s->scale == 0.001);
+                const double age = (double)(rng_u64(&r) % 100000000u) * 1.37e-5;
+                vpms_output_t o;
+                memset(&o, 0, sizeof o);
+                o.ds_age_s = age;
+                vpms_can_frame_t fo[10];
+                size_t no;
+                vpms_can_tx_t t2;
+                vpms_can_tx_init(&t2);
+                assert_int_equal(vpms_can_encode_output(&t2, &o, 0, 0, fo, 10, &no), VPMS_OK);
+                assert_true(fabs(dbc_phys(s, fo[5].data) - age) <= 0.5e-3 + 1e-9);
             }
             /* classic: part/counter/crc8 by the DBC; the chunks concatenate to the body */
             assert_int_equal(vpms_can_encode(&tx, k, &p, 1, fr, 10, &n), VPMS_OK);
@@ -814,6 +983,7 @@ int main(void)
         cmocka_unit_test(test_roundtrip_fd),
         cmocka_unit_test(test_roundtrip_classic),
         cmocka_unit_test(test_output_roundtrip),
+        cmocka_unit_test(test_output_integrity),
         cmocka_unit_test(test_classic_interleaving),
         cmocka_unit_test(test_e2e_fd_faults),
         cmocka_unit_test(test_e2e_classic_faults),

@@ -75,7 +75,10 @@ typedef enum {
     VPMS_CAN_PDU_OUT_DV,     /**< 0x180 output disp_body1[3] m, vel_body1[3] m/s */
     VPMS_CAN_PDU_OUT_AD,     /**< 0x181 output acc_body1[3] m/s^2, dyn_disp_body1[3] m */
     VPMS_CAN_PDU_OUT_SIG,    /**< 0x182 output disp_sigma[3] m, vel_sigma[3] m/s */
-    VPMS_CAN_PDU_HEALTH_IMU1,/**< 0x190 core health of IMU1: the 8 vpms_sensor_health_t counters */
+    VPMS_CAN_PDU_OUT_REL,    /**< 0x183 airframe-relative vel_rel_body1[3] m/s, acc_rel_body1[3] m/s^2 */
+    VPMS_CAN_PDU_OUT_RELSIG, /**< 0x184 vel_rel_sigma[3] m/s, acc_rel_sigma[3] m/s^2 */
+    VPMS_CAN_PDU_OUT_INTEG,  /**< 0x185 integrity: valid, VPMS_INV_* bits, ds_age, counters (9 uint32, VPMS_CAN_IN_*) */
+    VPMS_CAN_PDU_HEALTH_IMU1,/**< 0x190 core health of IMU1: the 9 vpms_sensor_health_t counters */
     VPMS_CAN_PDU_HEALTH_IMU2,/**< 0x191 */
     VPMS_CAN_PDU_HEALTH_DS,  /**< 0x192 */
     VPMS_CAN_PDU_HEALTH_NS,  /**< 0x193 */
@@ -83,6 +86,30 @@ typedef enum {
     VPMS_CAN_PDU_FLOW,       /**< 0x1F0 receiver's progress: t_us of the tick processed */
     VPMS_CAN_N_PDU
 } vpms_can_pdu_t;
+
+/** Index of each uint32 in the OUT_INTEG PDU (u32[]). */
+enum {
+    VPMS_CAN_IN_VALID = 0,    /**< vpms_output_t.valid: 1 valid, 0 not */
+    VPMS_CAN_IN_INTEGRITY,    /**< vpms_output_t.integrity: the VPMS_INV_* bits (0 = valid) */
+    VPMS_CAN_IN_DS_AGE,       /**< ds_age_s in VPMS_CAN_AGE_RES_S steps (see below) */
+    VPMS_CAN_IN_RESETS1,      /**< counters.resets[VPMS_IMU1] */
+    VPMS_CAN_IN_RESETS2,      /**< counters.resets[VPMS_IMU2] */
+    VPMS_CAN_IN_NS_STEPS,     /**< counters.ns_steps */
+    VPMS_CAN_IN_CLOCK_STEPS,  /**< counters.clock_steps */
+    VPMS_CAN_IN_COASTED1,     /**< counters.coasted_ticks[VPMS_IMU1] */
+    VPMS_CAN_IN_COASTED2,     /**< counters.coasted_ticks[VPMS_IMU2] */
+    VPMS_CAN_N_IN
+};
+
+/** ds_age_s on the bus (OUT_INTEG): unsigned, 1 ms per step, rounded to the
+ *  nearest step (error <= 0.5 ms; the DS period is 10 ms); ages from
+ *  VPMS_CAN_AGE_MAX steps (4 294 967.294 s, 49.7 days) on are sent as
+ *  VPMS_CAN_AGE_MAX ("at least"); NaN or a negative age as VPMS_CAN_AGE_NA
+ *  (decoded to NaN). The only fixed-point value of the protocol: the
+ *  vibration values stay binary64, bit-exact. */
+#define VPMS_CAN_AGE_RES_S 0.001
+#define VPMS_CAN_AGE_MAX 0xFFFFFFFEu
+#define VPMS_CAN_AGE_NA 0xFFFFFFFFu
 
 /** Index of each counter in the PORT_HEALTH PDU (u32[]). */
 enum {
@@ -127,6 +154,7 @@ typedef struct {
     uint8_t parts;        /**< classic frames per PDU */
     const char *const *sig;   /**< value names (n_f64 + n_u32), DBC signal names */
     const char *const *unit;  /**< their units */
+    const double *scale;      /**< DBC scale of each uint32 (n_u32 entries; NULL: all 1) */
 } vpms_can_pdu_info_t;
 
 /** @return the description of pdu, or NULL when pdu >= VPMS_CAN_N_PDU. */
@@ -175,11 +203,19 @@ vpms_status_t vpms_can_encode_ds(vpms_can_tx_t *tx, const vpms_ds_sample_t *s, u
 vpms_status_t vpms_can_encode_ns(vpms_can_tx_t *tx, const vpms_ns_sample_t *s, uint8_t status,
                                  int classic, vpms_can_frame_t *frames, size_t max_frames,
                                  size_t *n_frames);
-/** Output -> OUT_DV, OUT_AD, OUT_SIG and, when with_health, the 4 HEALTH PDUs.
- *  t_us of every PDU is out->t_us. */
+/** Output -> OUT_DV, OUT_AD, OUT_SIG, OUT_REL, OUT_RELSIG, OUT_INTEG (6 FD frames)
+ *  and, when with_health, the 4 HEALTH PDUs. t_us of every PDU is out->t_us; the
+ *  status byte of every one is VPMS_CAN_STATUS_FAULT while !out->valid (so each
+ *  frame says on its own whether its values may be used), else 0. */
 vpms_status_t vpms_can_encode_output(vpms_can_tx_t *tx, const vpms_output_t *out, int with_health,
                                      int classic, vpms_can_frame_t *frames, size_t max_frames,
                                      size_t *n_frames);
+
+/** ds_age_s -> its OUT_INTEG raw value (VPMS_CAN_AGE_RES_S steps, saturating;
+ *  VPMS_CAN_AGE_NA for NaN or a negative age). */
+uint32_t vpms_can_age_to_raw(double age_s);
+/** OUT_INTEG raw age -> s (NaN for VPMS_CAN_AGE_NA). */
+double vpms_can_age_from_raw(uint32_t raw);
 
 /* ---- receiver ------------------------------------------------------------- */
 
@@ -255,6 +291,17 @@ typedef struct {
  */
 vpms_status_t vpms_can_rx_sample(vpms_can_rx_t *rx, const vpms_can_frame_t *f,
                                  vpms_can_sample_t *s, unsigned *pdu, vpms_can_payload_t *p);
+
+/**
+ * Put a decoded output or core-health PDU (pdu, p as vpms_can_rx_frame gives
+ * them) into out: out->t_us and the fields that PDU carries (OUT_INTEG: valid,
+ * integrity, ds_age_s, counters; HEALTH_*: health[sensor]); the other fields
+ * are left as they are, so the PDUs of one tick fill one vpms_output_t.
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_RANGE (not an output or HEALTH_* PDU;
+ *         out untouched).
+ */
+vpms_status_t vpms_can_decode_output(unsigned pdu, const vpms_can_payload_t *p,
+                                     vpms_output_t *out);
 
 /** Sum of the E2E counters over all PDUs (fills VPMS_CAN_PH_FRAMES..INCOMPLETE
  *  of ph[VPMS_CAN_N_PH]; leaves the others). Does nothing for NULL. */

@@ -223,9 +223,9 @@ static void publish_cb(void *ctx, const vpms_output_t *out)
     r->last_out = *out;
     if (r->cfg.publish_outputs && out->filter_updated && r->bus.send != NULL) {
         const int health = r->cfg.health_every > 0u && r->updates % r->cfg.health_every == 0u;
-        vpms_can_frame_t f[80];
+        vpms_can_frame_t f[96];   /* classic with health: 5 x 10 + 8 + 4 x 8 = 90 frames */
         size_t n = 0;
-        if (vpms_can_encode_output(&r->tx, out, health, r->cfg.classic_out, f, 80, &n) == VPMS_OK) {
+        if (vpms_can_encode_output(&r->tx, out, health, r->cfg.classic_out, f, 96, &n) == VPMS_OK) {
             send_frames(r, f, n);
         }
         if (health) {
@@ -233,7 +233,7 @@ static void publish_cb(void *ctx, const vpms_output_t *out)
             memset(&p, 0, sizeof p);
             p.t_us = out->t_us;
             can_runner_health(r, p.u32);
-            if (vpms_can_encode(&r->tx, VPMS_CAN_PDU_PORT_HEALTH, &p, r->cfg.classic_out, f, 80,
+            if (vpms_can_encode(&r->tx, VPMS_CAN_PDU_PORT_HEALTH, &p, r->cfg.classic_out, f, 96,
                                 &n) == VPMS_OK) {
                 send_frames(r, f, n);
             }

@@ -42,6 +42,12 @@ static int is_sensor(unsigned k)
     return k <= (unsigned)VPMS_CAN_PDU_NS_ATT2;
 }
 
+/* The vibration output PDUs: their status byte is FAULT while the output is not valid. */
+static int is_output(unsigned k)
+{
+    return k >= (unsigned)VPMS_CAN_PDU_OUT_DV && k <= (unsigned)VPMS_CAN_PDU_OUT_INTEG;
+}
+
 /* Receivers: the FCU takes the sensors; the monitor the outputs and health;
  * the sensors (their producer) the FLOW frames. */
 static const char *receivers(unsigned k)
@@ -69,7 +75,10 @@ static unsigned cycle_ms(unsigned k)
     case VPMS_CAN_PDU_NS_ATT2: return 1000u / c.ns_rate_hz;
     case VPMS_CAN_PDU_OUT_DV:
     case VPMS_CAN_PDU_OUT_AD:
-    case VPMS_CAN_PDU_OUT_SIG: return out_ms;
+    case VPMS_CAN_PDU_OUT_SIG:
+    case VPMS_CAN_PDU_OUT_REL:
+    case VPMS_CAN_PDU_OUT_RELSIG:
+    case VPMS_CAN_PDU_OUT_INTEG: return out_ms;
     case VPMS_CAN_PDU_FLOW: return 0u;
     default: return 10u * out_ms;
     }
@@ -113,7 +122,9 @@ int main(int argc, char **argv)
             sig(in->sig[i], "", bit, 64, 1, in->unit[i]);
         }
         for (unsigned i = 0; i < in->n_u32; ++i, bit += 32) {
-            sig(in->sig[in->n_f64 + i], "", bit, 32, 0, in->unit[in->n_f64 + i]);
+            char scale[32];
+            snprintf(scale, sizeof scale, "%.17g", in->scale != NULL ? in->scale[i] : 1.0);
+            sig_scaled(in->sig[in->n_f64 + i], "", bit, 32, 0, scale, in->unit[in->n_f64 + i]);
         }
         printf("\n");
         /* classic CAN: the body in 6-byte chunks, multiplexed by the part index */
@@ -148,11 +159,23 @@ int main(int argc, char **argv)
             printf("CM_ SG_ %u status \"sensor status bits: bit0 FAULT (sample invalid, not used), bit1 "
                    "SATURATED (informative)\";\n",
                    (unsigned)in->id);
+        } else if (is_output(k)) {
+            printf("CM_ SG_ %u status \"bit0 FAULT: the output is not valid (vpms_output_t.valid "
+                   "0, reasons in VPMS_OUT_INTEG integrity), do not use its values\";\n",
+                   (unsigned)in->id);
         }
         printf("CM_ BO_ %u \"%s, CAN FD, %u bytes, %u doubles, %u uint32\";\n", (unsigned)in->id,
                in->name, (unsigned)in->fd_len, (unsigned)in->n_f64, (unsigned)in->n_u32);
         printf("CM_ BO_ %u \"%s, classic CAN variant, %u parts\";\n",
                (unsigned)(in->id + VPMS_CAN_CLASSIC_ID_OFFSET), in->name, (unsigned)in->parts);
+    }
+    {
+        const unsigned id = (unsigned)vpms_can_pdu_info(VPMS_CAN_PDU_OUT_INTEG)->id;
+        printf("CM_ SG_ %u integrity \"0 = valid, else the VPMS_INV_* bits of include/vpms/vpms.h: "
+               "bit0 COAST_IMU1, 1 COAST_IMU2, 2 STUCK, 3 STOPPED, 4 RESET, 5 NO_BASE, 6 CLOCK_STEP, "
+               "7 DS_STALE, 8 GATED, 9 NS_STALE, 10 SETTLING, 11 SUSPECT\";\n", id);
+        printf("CM_ SG_ %u ds_age \"time since the last accepted DS update, 1 ms steps rounded; "
+               "4294967.294 s or more saturates there; raw 0xFFFFFFFF = not available\";\n", id);
     }
     printf("BA_DEF_ BO_ \"VFrameFormat\" ENUM \"StandardCAN\",\"ExtendedCAN\",\"reserved\","
            "\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\","
@@ -184,7 +207,14 @@ int main(int argc, char **argv)
     for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {
         if (is_sensor(k)) {
             printf("VAL_ %u status %s ;\n", (unsigned)vpms_can_pdu_info(k)->id, STATUS_VALUES);
+        } else if (is_output(k)) {
+            printf("VAL_ %u status 1 \"FAULT\" 0 \"OK\" ;\n", (unsigned)vpms_can_pdu_info(k)->id);
         }
+    }
+    {
+        const unsigned id = (unsigned)vpms_can_pdu_info(VPMS_CAN_PDU_OUT_INTEG)->id;
+        printf("VAL_ %u valid 1 \"VALID\" 0 \"INVALID\" ;\n", id);
+        printf("VAL_ %u ds_age 4294967295 \"NOT_AVAILABLE\" ;\n", id);
     }
     for (unsigned k = 0; k < VPMS_CAN_N_PDU; ++k) {
         const vpms_can_pdu_info_t *in = vpms_can_pdu_info(k);
