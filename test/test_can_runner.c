@@ -237,6 +237,14 @@ static void test_faults_counted(void **state)
     assert_int_equal(r.health[VPMS_SENSOR_IMU2].missing, 0u);
     assert_int_equal(r.health[VPMS_SENSOR_DS].accepted, off.health[VPMS_SENSOR_DS].accepted - 20u);
     assert_int_equal(r.ph[VPMS_CAN_PH_TIMEOUT], 0u);   /* later data showed them lost */
+    /* judged on every filter update: never valid beyond 5 sigma, the same as offline */
+    assert_int_equal(r.judge.judged, 301u);
+    assert_int_equal(r.judge.valid_beyond, 0u);
+    assert_true(r.judge.worst_ratio > 0.0 && r.judge.worst_ratio <= 5.0);
+    assert_int_equal(off.judge.judged, 301u);
+    assert_int_equal(off.judge.valid_beyond, 0u);
+    assert_int_equal(r.judge.win_n, 201u);   /* default window: the last 2 s */
+    assert_true(r.judge.win_valid > 0u && r.judge.win_rms_max < 0.1);
 }
 
 static void test_stall_timeout(void **state)

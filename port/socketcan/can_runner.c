@@ -54,6 +54,11 @@ static int pop_due(can_runner_t *r, int s, int64_t up_to_us)
     return (int)i;
 }
 
+static int64_t rt_slow(const can_runner_t *r)
+{
+    return r->cfg.rt_slow > 1u ? (int64_t)r->cfg.rt_slow : 1;
+}
+
 static void handle_frame(can_runner_t *r, const vpms_can_frame_t *f, int64_t rx_ns)
 {
     const int64_t now = r->bus.wall_ns(r->bus.ctx);
@@ -77,7 +82,7 @@ static void handle_frame(can_runner_t *r, const vpms_can_frame_t *f, int64_t rx_
     }
     r->rx_last_ns[s] = rx_ns;
     if (s == CAN_S_IMU1 && r->cfg.rt_budget_us > 0 && r->wall0_ns == 0) {
-        r->wall0_ns = now - t * 1000;
+        r->wall0_ns = now - t * 1000 * rt_slow(r);
     }
     ++r->samples_in;
     if (smp.status & VPMS_CAN_STATUS_FAULT) {
@@ -117,6 +122,7 @@ vpms_status_t can_runner_wait(can_runner_t *r, int64_t due_us)
     if (r == NULL) {
         return VPMS_E_NULL;
     }
+    int drained = 0;
     for (;;) {
         int short_any = 0;
         for (int s = 0; s < CAN_N_S; ++s) {
@@ -132,10 +138,35 @@ vpms_status_t can_runner_wait(can_runner_t *r, int64_t due_us)
         }
         int64_t deadline;
         if (r->cfg.rt_budget_us > 0 && r->wall0_ns != 0) {
-            deadline = r->wall0_ns + (due_us + r->cfg.rt_budget_us) * 1000;
+            deadline = r->wall0_ns + (due_us * rt_slow(r) + r->cfg.rt_budget_us) * 1000;
         } else {
             deadline = r->last_frame_wall_ns +
                        (r->deadlines_in_row >= 10u ? 0 : (int64_t)r->cfg.stall_timeout_ms * 1000000);
+        }
+        if (now >= deadline && !full && !drained && r->cfg.rt_budget_us > 0) {
+            /* Real time, behind (a loaded CPU): frames the kernel already holds came
+             * in time; take them before declaring anything missing. Without this a
+             * consumer that once fell behind skipped samples waiting in its socket
+             * and read them later as stale, the socket overflowing meanwhile. */
+            drained = 1;
+            for (unsigned n = 0; n < 4u * CAN_RUNNER_QLEN; ++n) {
+                vpms_can_frame_t f;
+                int64_t rx_ns = 0;
+                const int res = r->bus.recv(r->bus.ctx, &f, &rx_ns, 0);
+                if (res == CAN_BUS_TIMEOUT || res == CAN_BUS_ERROR) {
+                    break;
+                }
+                on_bus(r, res, &f, rx_ns);
+                int still = 0, q_full = 0;
+                for (int s = 0; s < CAN_N_S; ++s) {
+                    still |= (r->cfg.period_us[s] > 0 && r->t_next_us[s] <= due_us);
+                    q_full |= r->q[s].count + 1u >= CAN_RUNNER_QLEN;
+                }
+                if (!still || q_full) {
+                    break;
+                }
+            }
+            continue;
         }
         if (now >= deadline || full) {   /* a full queue: the short sensor cannot catch up */
             for (int s = 0; s < CAN_N_S; ++s) {

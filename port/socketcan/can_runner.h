@@ -16,7 +16,8 @@
  * Deadline: strict (stall_timeout_ms after the last received frame or the
  * last deadline; after 10 deadlines in a row without a frame the source is
  * taken as gone and ticks no longer wait; for replays and tests) or real time (rt_budget_us after the tick's wall time,
- * the wall clock locked to the data by the first IMU1 sample).
+ * the wall clock locked to the data by the first IMU1 sample; at the deadline the
+ * frames the socket already holds are taken first: they came in time).
  * Kernel receive time stamps feed the latency health (max inter-arrival gap).
  */
 #ifndef VPMS_PORT_CAN_RUNNER_H
@@ -60,6 +61,8 @@ typedef struct {
     int64_t t_first_us;          /**< first sample time of every sensor (cfg.t0_us) */
     int stall_timeout_ms;        /**< strict lockstep: give up this long after the last frame */
     int64_t rt_budget_us;        /**< > 0: real-time deadline = tick wall time + this */
+    uint32_t rt_slow;            /**< real time slowed down: 1 s of data per rt_slow s of wall
+                                      time (a producer paced alike); 0 or 1: true real time */
     uint32_t flow_every;         /**< send a FLOW frame every N ticks (0: never) */
     int publish_outputs;         /**< 1: output frames on the bus at each filter update */
     uint32_t health_every;       /**< health PDUs every N filter updates (0: never) */

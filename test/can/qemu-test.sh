@@ -6,13 +6,17 @@
 #   1. the 20 s scenario offline (digest of every output),
 #   2. the same scenario over vcan0 (CAN FD, MTU 72): vpms-sim --can -> bus ->
 #      vpms-can-run in lockstep, candump recording the bus: digests equal, no loss,
-#   3. a fault run in real time: corrupted CRCs, repeated counters, error frames
-#      (bus-off, error-passive, overflow) and the link taken down and up: all counted;
-#      and its accuracy after the bus came back (total displacement error against
-#      the truth over the last second, vs the fault-free offline run of the same
-#      seed and duration: within 2x). Issue 10: today's core fails it (metres of
-#      error after 0.5 s off the bus), so by default it is REPORTED, not asserted;
-#      FAULTS_STRICT=1 (or CAN_STRICT=1) asserts it.
+#   3. a fault run in real time (slowed down 2x: see SLOW), 12 s: corrupted CRCs, repeated counters, error
+#      frames (bus-off, error-passive, overflow) and the link taken down for 0.5 s at
+#      about 3 s: all counted; and its accuracy (issue 10), judged by a monitor that
+#      decodes the output frames from the bus (vpms-can-run --monitor) and by the
+#      consumer itself, against the truth of the same seed: no output flagged valid
+#      is beyond 5 sigma on any axis; once the bus is back the output is valid again
+#      within 7 s; over 10-12 s at least half the outputs are valid and their
+#      error RMS (worst axis) is within 2x the fault-free run's (the offline run,
+#      same seed, same window). Accuracy is judged on the outputs flagged valid:
+#      under machine load the real-time consumer misses deadlines now and then and
+#      coasts, and says so in the integrity bits.
 # Usage: qemu-test.sh BUILD_DIR   (needs BUILD/can-vm/vpms-can-{sim,run}: make can-vm)
 # Prints "can-vm: N passed, N failed" (", 1 skipped" and SKIP lines when QEMU,
 # busybox or the kernel package cannot be had).
@@ -93,16 +97,22 @@ echo "VPMS-CAN $(grep RESULT /tmp/can.txt || cat /tmp/can.txt)"
 if [ -f /tmp/dump.log ]; then
   echo "VPMS-DUMP lines=$(wc -l < /tmp/dump.log) imu1=$(grep -c ' vcan0 100##' /tmp/dump.log) first=$(head -n 1 /tmp/dump.log | cut -c1-60)"
 fi
-# fault run: real time, 6 s; link down for 0.5 s at about 3 s
-vpms-can-run --can vcan0 --seed $SEED --duration 6 --realtime 100000 > /tmp/fault.txt 2>&1 & RUN=$!
+# fault run: real time slowed down SLOW times (1 s of data per SLOW s of wall time:
+# the emulated CPU of a loaded host keeps up), 12 s of data; link down for 0.5 s of
+# data at about 3 s; a monitor judges the output frames on the bus
+SLOW=2
+vpms-can-run --monitor vcan0 --seed $SEED --duration 12 --judge 10:12 > /tmp/mon.txt 2>&1 & MON=$!
+vpms-can-run --can vcan0 --seed $SEED --duration 12 --realtime 100000 --slow $SLOW --judge 10:12 > /tmp/fault.txt 2>&1 & RUN=$!
 sleep 1
-vpms-can-sim --can vcan0 --seed $SEED --duration 6 --realtime --fault-crc 5 --fault-repeat 4 --fault-errframes > /tmp/fsim.txt 2>&1 & SIM=$!
-sleep 3; ip link set vcan0 down; sleep 0.5; ip link set vcan0 up
-wait $SIM; wait $RUN
+vpms-can-sim --can vcan0 --seed $SEED --duration 12 --realtime --slow $SLOW --fault-crc 5 --fault-repeat 4 --fault-errframes > /tmp/fsim.txt 2>&1 & SIM=$!
+sleep $((3 * SLOW)); ip link set vcan0 down; sleep $(awk "BEGIN { print 0.5 * $SLOW }"); ip link set vcan0 up
+wait $SIM; wait $RUN; wait $MON
 echo "VPMS-FSIM $(cat /tmp/fsim.txt)"
 echo "VPMS-FAULT $(grep RESULT /tmp/fault.txt || cat /tmp/fault.txt)"
-vpms-can-run --offline --seed $SEED --duration 6 > /tmp/off6.txt 2>&1
-echo "VPMS-OFF6 $(grep RESULT /tmp/off6.txt)"
+echo "VPMS-MON $(grep RESULT /tmp/mon.txt || cat /tmp/mon.txt)"
+# the fault-free reference over the same window: the offline run, same seed and duration
+vpms-can-run --offline --seed $SEED --duration 12 --judge 10:12 > /tmp/off12.txt 2>&1
+echo "VPMS-OFF12 $(grep RESULT /tmp/off12.txt)"
 echo "VPMS-DONE"
 poweroff -f
 INIT
@@ -150,15 +160,19 @@ check "fault run: controller overflow counted" "$(ge "$(val VPMS-FAULT overflow)
 check "fault run: reconnected after link up" "$(ge "$(val VPMS-FAULT reconnect)" 1)"
 check "fault run: samples lost while down declared missing ($(val VPMS-FAULT imu1_missing))" "$(ge "$(val VPMS-FAULT imu1_missing)" 100)"
 delivered=$(( $(val VPMS-FAULT imu1_accepted) + $(val VPMS-FAULT imu1_rejected) ))
-check "fault run: data flowed again after the reconnect (IMU1 samples delivered $delivered of 6001, 0.5 s down)" "$(ge "$delivered" 4000)"
-# accuracy after the bus came back (issue 10): selectable strict
-e_fault=$(val VPMS-FAULT disp_err_max); e_clean=$(val VPMS-OFF6 disp_err_max)
-acc_ok=$(awk -v a="$e_fault" -v b="$e_clean" 'BEGIN { print (a != "" && b != "" && a + 0 == a + 0 && a + 0 <= 2 * (b + 0)) ? 1 : 0 }')
-acc_msg="fault run: accuracy after the bus came back: error $e_fault m (last 1 s RMS, worst axis) <= 2 x fault-free $e_clean m"
-if [ "${FAULTS_STRICT:-0}" = 1 ] || [ "${CAN_STRICT:-0}" = 1 ]; then
-    check "$acc_msg" "$acc_ok"
-else
-    echo "  $( [ "$acc_ok" = 1 ] && echo 'ok  ' || echo 'BAD ') REPORT ONLY (FAULTS_STRICT=1 asserts it): $acc_msg"
-fi
+check "fault run: data flowed again after the reconnect (IMU1 samples delivered $delivered of 12001, 0.5 s down)" "$(ge "$delivered" 8000)"
+# accuracy (issue 10), judged on the outputs flagged valid
+check "fault run, monitor: output sets decoded from the bus ($(val VPMS-MON sets) of 1201; the link was down 0.5 s)" "$(ge "$(val VPMS-MON sets)" 900)"
+check "fault run, monitor: every frame's FAULT bit agrees with the decoded valid flag" "$(is "$(val VPMS-MON status_mismatch)" 0)"
+check "fault run, monitor: no output flagged valid beyond 5 sigma (worst |error|/sigma $(val VPMS-MON worst_valid_ratio))" "$(is "$(val VPMS-MON valid_beyond_5sigma)" 0)"
+check "fault run, consumer: no output flagged valid beyond 5 sigma, outage included ($(val VPMS-FAULT valid) valid of $(val VPMS-FAULT judged), worst $(val VPMS-FAULT worst_valid_ratio))" "$(is "$(val VPMS-FAULT valid_beyond_5sigma)" 0)"
+rec=$(val VPMS-MON recover_s)
+# by design about 6 s: the outage early in convergence locks IMU1's filter out, which
+# is reset after recovery_gate_s (2 s) gated, then flagged RESET and SETTLING for
+# settle_s (2 s) each
+check "fault run, monitor: valid again within 7 s of the bus coming back (back at $(val VPMS-MON back_s) s, valid after $rec s)" "$(awk -v r="$rec" 'BEGIN { print (r != "" && r + 0 >= 0 && r + 0 <= 7) ? 1 : 0 }')"
+e_fault=$(val VPMS-MON win_rms_max); e_clean=$(val VPMS-OFF12 win_rms_max); n_win=$(val VPMS-MON win_valid)
+check "fault run, monitor: accurate after the bus came back: 10-12 s, $n_win of $(val VPMS-MON win_n) outputs valid, their error $e_fault m (RMS, worst axis) <= 2 x fault-free $e_clean m" \
+    "$(awk -v a="$e_fault" -v b="$e_clean" -v n="$n_win" -v w="$(val VPMS-MON win_n)" 'BEGIN { print (a != "" && b != "" && a + 0 == a + 0 && b + 0 > 0 && a + 0 <= 2 * (b + 0) && n + 0 >= (w + 0) / 2 && w + 0 >= 150) ? 1 : 0 }')"
 echo "can-vm: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

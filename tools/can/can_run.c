@@ -42,6 +42,81 @@ uint64_t can_run_digest(uint64_t h, const vpms_output_t *out)
     return fnv(h, (const unsigned char *)out + from, sizeof *out - from);
 }
 
+void can_judge_init(can_judge_t *j, const can_run_opts_t *o)
+{
+    memset(j, 0, sizeof *j);
+    double from = o->judge_from_s, to = o->judge_to_s;
+    if (from == 0.0 && to == 0.0) {
+        from = o->duration_s - 2.0;
+        to = o->duration_s;
+    }
+    j->from_us = llround(from * 1e6);
+    j->to_us = llround(to * 1e6);
+    j->back_us = INT64_MIN;
+    j->recovered_us = INT64_MIN;
+    j->win_rms_max = NAN;
+}
+
+void can_judge_back(can_judge_t *j)
+{
+    j->back_pending = 1;
+    j->recovered_us = INT64_MIN;
+}
+
+void can_judge_add(can_judge_t *j, const vpms_output_t *out, const sim_truth_t *tr)
+{
+    double e[3], ratio = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        e[i] = out->disp_body1_m[i] - tr->disp_body1_m[i];
+        const double r = fabs(e[i]) / out->disp_sigma_m[i];
+        if (!(r <= ratio)) {
+            ratio = isnan(r) ? INFINITY : r;   /* a NaN error or sigma counts as beyond */
+        }
+    }
+    ++j->judged;
+    if (j->back_pending) {
+        j->back_pending = 0;
+        j->back_us = out->t_us;
+    }
+    if (out->valid) {
+        ++j->valid;
+        j->valid_beyond += ratio > 5.0;
+        j->worst_ratio = fmax(j->worst_ratio, ratio);
+        if (j->back_us != INT64_MIN && j->recovered_us == INT64_MIN) {
+            j->recovered_us = out->t_us;
+        }
+    }
+    if (out->t_us >= j->from_us && out->t_us <= j->to_us) {
+        ++j->win_n;
+        if (out->valid) {
+            ++j->win_valid;
+            for (int i = 0; i < 3; ++i) {
+                j->win_err2[i] += e[i] * e[i];
+            }
+        }
+    }
+}
+
+void can_judge_finish(can_judge_t *j)
+{
+    j->win_rms_max = NAN;
+    if (j->win_valid > 0u) {
+        j->win_rms_max = 0.0;
+        for (int i = 0; i < 3; ++i) {
+            j->win_rms_max = fmax(j->win_rms_max, sqrt(j->win_err2[i] / (double)j->win_valid));
+        }
+    }
+}
+
+/* Judge the output of a filter update (the consumer's own outputs). */
+static void judge_tick(can_judge_t *j, const vpms_output_t *out)
+{
+    sim_truth_t tr;
+    if (out->filter_updated && sim_truth_eval(&g_sc, out->t_us, &tr) == VPMS_OK) {
+        can_judge_add(j, out, &tr);
+    }
+}
+
 static vpms_status_t setup(const can_run_opts_t *o, vpms_config_t *cfg, int64_t *n_ticks)
 {
     if (o == NULL || o->preset == NULL) {
@@ -84,6 +159,7 @@ static void track_truth(const vpms_output_t *out, int64_t k, int64_t n_ticks, in
 
 static void finish(can_run_result_t *res, const vpms_output_t *out)
 {
+    can_judge_finish(&res->judge);
     res->last = *out;
     memcpy(res->health, out->health, sizeof res->health);
     res->disp_err_max_m = 0.0;
@@ -116,12 +192,14 @@ vpms_status_t can_run_offline(const can_run_opts_t *o, can_run_result_t *res)
     }
     vpms_output_t out;
     memset(&out, 0, sizeof out);
+    can_judge_init(&res->judge, o);
     res->digest = 1469598103934665603ull;
     for (int64_t k = 0; k <= n_ticks; ++k) {
         sim_port_set_time(&g_sport, k * per);
         if (vpms_run_tick(&g_sys, &hal, &out) != VPMS_OK) {
             ++res->step_errors;
         }
+        judge_tick(&res->judge, &out);
         track_truth(&out, k, n_ticks, per);
         res->digest = can_run_digest(res->digest, &out);
         ++res->ticks;
@@ -148,6 +226,7 @@ vpms_status_t can_run_bus(const can_run_opts_t *o, const can_bus_t *bus,
     can_runner_config_default(&rc, &cfg);
     rc.stall_timeout_ms = o->stall_timeout_ms;
     rc.rt_budget_us = o->rt_budget_us;
+    rc.rt_slow = o->rt_slow;
     rc.publish_outputs = o->publish_outputs;
     vpms_hal_t hal;
     st = can_runner_init(&g_runner, &rc, bus, &hal);
@@ -159,11 +238,23 @@ vpms_status_t can_run_bus(const can_run_opts_t *o, const can_bus_t *bus,
     can_runner_send_flow(&g_runner, -(int64_t)(1000000 / (int64_t)cfg.imu_rate_hz));
     vpms_output_t out;
     memset(&out, 0, sizeof out);
+    can_judge_init(&res->judge, o);
+    uint32_t reconnects = 0;
     res->digest = 1469598103934665603ull;
     for (int64_t k = 0; k <= n_ticks; ++k) {
         if (can_runner_tick(&g_runner, &g_sys, &hal, &out) != VPMS_OK) {
             ++res->step_errors;
         }
+        if (out.filter_updated && bus->counters != NULL) {
+            uint32_t ph[VPMS_CAN_N_PH];
+            memset(ph, 0, sizeof ph);
+            bus->counters(bus->ctx, ph);
+            if (ph[VPMS_CAN_PH_RECONNECT] != reconnects) {
+                reconnects = ph[VPMS_CAN_PH_RECONNECT];
+                can_judge_back(&res->judge);
+            }
+        }
+        judge_tick(&res->judge, &out);
         track_truth(&out, k, n_ticks, 1000000 / (int64_t)cfg.imu_rate_hz);
         res->digest = can_run_digest(res->digest, &out);
         ++res->ticks;
@@ -202,6 +293,117 @@ int can_run_socket(const char *iface, const can_run_opts_t *o, can_run_result_t 
     return 0;
 }
 
+int can_run_monitor(const char *iface, const can_run_opts_t *o, can_run_result_t *res, FILE *log)
+{
+    static const unsigned pdus[6] = { VPMS_CAN_PDU_OUT_DV, VPMS_CAN_PDU_OUT_AD,
+                                      VPMS_CAN_PDU_OUT_SIG, VPMS_CAN_PDU_OUT_REL,
+                                      VPMS_CAN_PDU_OUT_RELSIG, VPMS_CAN_PDU_OUT_INTEG };
+    static can_socket_t sock;
+    static vpms_can_rx_t rx;
+    memset(res, 0, sizeof *res);
+    vpms_config_t cfg;
+    int64_t n_ticks = 0;
+    const vpms_status_t st = setup(o, &cfg, &n_ticks);
+    if (st != VPMS_OK) {
+        fprintf(log, "vpms-can-run: setup failed: %s\n", vpms_status_str(st));
+        return 1;
+    }
+    can_bus_t bus;
+    if (can_socket_open(&sock, iface, pdus, 6u, &bus) != 0) {
+        fprintf(log, "vpms-can-run: cannot open CAN FD socket on %s: %s\n", iface, strerror(errno));
+        return 1;
+    }
+    const int64_t per = 1000000 / (int64_t)cfg.imu_rate_hz;
+    const int64_t last_us = (n_ticks - n_ticks % (int64_t)cfg.filter_divisor) * per;
+    vpms_can_rx_init(&rx);
+    can_judge_init(&res->judge, o);
+    vpms_output_t cur;
+    memset(&cur, 0, sizeof cur);
+    unsigned mask = 0u, faults = 0u;   /* PDUs of cur seen; of them flagged FAULT */
+    int idle_ms = 0;
+    while (idle_ms < (res->monitor_sets > 0u ? 3000 : 60000)) {
+        vpms_can_frame_t f;
+        int64_t rx_ns;
+        const int r = bus.recv(bus.ctx, &f, &rx_ns, 100);
+        if (r == CAN_BUS_RESYNC) {
+            vpms_can_rx_resync(&rx);
+            can_judge_back(&res->judge);
+            mask = 0u;
+            continue;
+        }
+        if (r != CAN_BUS_FRAME) {
+            idle_ms += 100;
+            continue;
+        }
+        unsigned pdu;
+        vpms_can_payload_t p;
+        if (vpms_can_rx_frame(&rx, &f, &pdu, &p) != VPMS_OK) {
+            continue;
+        }
+        if (mask != 0u && p.t_us != cur.t_us) {
+            mask = 0u;   /* the previous set lost a PDU */
+        }
+        if (mask == 0u) {
+            faults = 0u;
+        }
+        if (vpms_can_decode_output(pdu, &p, &cur) != VPMS_OK) {
+            continue;
+        }
+        mask |= 1u << (pdu - (unsigned)VPMS_CAN_PDU_OUT_DV);
+        faults += (p.status & VPMS_CAN_STATUS_FAULT) != 0u;
+        if (mask != 0x3Fu) {
+            continue;
+        }
+        mask = 0u;
+        idle_ms = 0;
+        ++res->monitor_sets;
+        res->monitor_status_mismatch += cur.valid ? faults : 6u - faults;
+        sim_truth_t tr;
+        if (sim_truth_eval(&g_sc, cur.t_us, &tr) == VPMS_OK) {
+            can_judge_add(&res->judge, &cur, &tr);
+        }
+        res->last = cur;
+        if (cur.t_us >= last_us) {
+            break;
+        }
+    }
+    for (unsigned k = 0; k < 6u; ++k) {
+        res->monitor_lost += rx.e2e[pdus[k]].lost;
+    }
+    if (bus.counters != NULL) {
+        bus.counters(bus.ctx, res->ph);
+    }
+    can_socket_close(&sock);
+    can_judge_finish(&res->judge);
+    return 0;
+}
+
+/* The judgement's fields of a RESULT line. */
+static void print_judge(FILE *f, const can_judge_t *j)
+{
+    fprintf(f, " judged=%llu valid=%llu valid_beyond_5sigma=%llu worst_valid_ratio=%.3g",
+            (unsigned long long)j->judged, (unsigned long long)j->valid,
+            (unsigned long long)j->valid_beyond, j->worst_ratio);
+    if (j->back_us != INT64_MIN) {
+        fprintf(f, " back_s=%.3f recover_s=%.3f", (double)j->back_us * 1e-6,
+                j->recovered_us != INT64_MIN ? (double)(j->recovered_us - j->back_us) * 1e-6 : -1.0);
+    }
+    fprintf(f, " win_from_s=%.3f win_to_s=%.3f win_n=%llu win_valid=%llu win_rms_max=%.6g",
+            (double)j->from_us * 1e-6, (double)j->to_us * 1e-6, (unsigned long long)j->win_n,
+            (unsigned long long)j->win_valid, j->win_rms_max);
+}
+
+void can_run_print_monitor(FILE *f, const can_run_result_t *r)
+{
+    fprintf(f, "RESULT monitor sets=%llu status_mismatch=%llu lost=%llu reconnect=%u",
+            (unsigned long long)r->monitor_sets, (unsigned long long)r->monitor_status_mismatch,
+            (unsigned long long)r->monitor_lost, r->ph[VPMS_CAN_PH_RECONNECT]);
+    print_judge(f, &r->judge);
+    fprintf(f, " last_t_s=%.3f last_valid=%d last_integrity=0x%x last_ds_age_s=%.3f\n",
+            (double)r->last.t_us * 1e-6, r->last.valid, (unsigned)r->last.integrity,
+            r->last.ds_age_s);
+}
+
 void can_run_print(FILE *f, const char *tag, const can_run_result_t *r)
 {
     static const char *const ph_name[VPMS_CAN_N_PH] = {
@@ -224,7 +426,9 @@ void can_run_print(FILE *f, const char *tag, const can_run_result_t *r)
     }
     fprintf(f, " queue_full=%u tx_failed=%u gap_max_us_imu1=%lld disp_x=%.17g", r->queue_full,
             r->tx_failed, (long long)r->gap_max_us[CAN_S_IMU1], r->last.disp_body1_m[0]);
-    fprintf(f, " disp_err_x=%.6g disp_err_y=%.6g disp_err_z=%.6g disp_err_max=%.6g\n",
+    fprintf(f, " disp_err_x=%.6g disp_err_y=%.6g disp_err_z=%.6g disp_err_max=%.6g",
             r->disp_err_rms_last1s_m[0], r->disp_err_rms_last1s_m[1], r->disp_err_rms_last1s_m[2],
             r->disp_err_max_m);
+    print_judge(f, &r->judge);
+    fprintf(f, "\n");
 }

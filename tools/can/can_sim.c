@@ -164,7 +164,8 @@ int can_sim_stream(const char *iface, const can_sim_opts_t *o, FILE *log)
             }
         }
         if (o->realtime) {
-            const int64_t at = wall0 + t_next * 1000, now = mono_ns();
+            const int64_t at = wall0 + t_next * 1000 * (o->slow > 1u ? (int64_t)o->slow : 1),
+                          now = mono_ns();
             if (at > now) {
                 struct timespec ts = { (time_t)((at - now) / 1000000000), (long)((at - now) % 1000000000) };
                 nanosleep(&ts, NULL);

@@ -27,6 +27,7 @@ typedef struct {
     int window_ticks;         /**< flow control: stay at most this many ticks ahead of the
                                    consumer's FLOW frames (0: none) */
     int realtime;             /**< pace the frames on the wall clock */
+    uint32_t slow;            /**< realtime: 1 s of data per `slow` s of wall time (0, 1: real time) */
     unsigned fault_crc;       /**< corrupt the CRC of this many IMU1 frames */
     unsigned fault_repeat;    /**< send this many IMU2 frames twice (stale repetition) */
     int fault_errframes;      /**< inject bus-off, error-passive and overflow error frames */

@@ -1,7 +1,7 @@
 /*
  * vpms-can-sim: put a scenario's sensor frames on a (virtual) CAN bus (issue 7).
  *   vpms-can-sim --can IFACE [--scenario paper|tactical] [--seed S] [--duration T]
- *                [--classic] [--window N] [--realtime]
+ *                [--classic] [--window N] [--realtime [--slow N]]
  *                [--fault-crc N] [--fault-repeat N] [--fault-errframes]
  * --window N: flow control, at most N ticks ahead of the consumer's FLOW frames.
  */
@@ -23,6 +23,7 @@ static const cli_opt_t OPTS[] = {
     {"--classic", NULL, NULL, "classic CAN frames (8 bytes) instead of CAN FD"},
     {"--window", "N", "ticks, 1..100000", "flow control: at most N ticks ahead of the consumer's FLOW frames"},
     {"--realtime", NULL, NULL, "pace at real time instead of flow control"},
+    {"--slow", "N", "1..100; default 1", "--realtime: N s of wall time per s of data (a slow machine, an emulator)"},
     {"--fault-crc", "N", "0..1000000", "corrupt the CRC of every N-th frame (0: never)"},
     {"--fault-repeat", "N", "0..1000000", "repeat every N-th frame (0: never)"},
     {"--fault-errframes", NULL, NULL, "inject error frames"},
@@ -61,6 +62,8 @@ int main(int argc, char **argv)
                 o.seed = (uint64_t)u;
             } else if (strcmp(a, "--duration") == 0 && cli_parse_double(v, &o.duration_s)) {
                 /* parsed in place */
+            } else if (strcmp(a, "--slow") == 0 && cli_parse_long(v, 1, 100, &n)) {
+                o.slow = (uint32_t)n;
             } else if (strcmp(a, "--window") == 0 && cli_parse_long(v, 1, 100000, &n)) {
                 o.window_ticks = (int)n;
             } else if (strcmp(a, "--fault-crc") == 0 && cli_parse_long(v, 0, 1000000, &n)) {
