@@ -4,6 +4,7 @@
  * in the documented set, complete samples well formed, E2E counters add up,
  * and an encode -> decode round trip of a payload taken from the input is
  * bit-exact (FD and classic). ASan + UBSan report the rest. */
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -107,6 +108,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             ++n_ok;
         } else if (st == VPMS_E_FORMAT) {
             ++n_bad;
+        } else if (st == VPMS_E_EMPTY && pdu != 0xFFFFu) {
+            /* a complete non-sensor PDU: outputs and core health decode, the rest refuse */
+            static vpms_output_t o;
+            const vpms_status_t sd = vpms_can_decode_output(pdu, &p, &o);
+            const int is_out = pdu >= VPMS_CAN_PDU_OUT_DV && pdu <= VPMS_CAN_PDU_HEALTH_NS;
+            REQUIRE(sd == (is_out ? VPMS_OK : VPMS_E_RANGE));
+            if (pdu == VPMS_CAN_PDU_OUT_INTEG) {
+                REQUIRE(o.valid == 0 || o.valid == 1);
+                REQUIRE(isnan(o.ds_age_s) ||
+                        (o.ds_age_s >= 0.0 && o.ds_age_s <= (double)VPMS_CAN_AGE_MAX * VPMS_CAN_AGE_RES_S));
+            }
         }
     }
     uint32_t ph[VPMS_CAN_N_PH];
