@@ -12,6 +12,8 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "can/can_run.h"
@@ -208,6 +210,38 @@ static void test_fd_lockstep_equals_offline(void **state)
     assert_true(r.last.valid);
     assert_true(g_loop.seen.ds_age_s <= 0.011);
     assert_true(g_loop.fault_frames % 6u == 0u);
+    /* the monitor's CSV: vpms-log2csv's column names where they exist, the values back */
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    g_loop.seen.tick = 3000u;          /* what the monitor sets: t / IMU period */
+    g_loop.seen.filter_updated = 1;
+    can_run_csv_header(f);
+    can_run_csv_row(f, &g_loop.seen);
+    rewind(f);
+    char head[1024], row[1024];
+    assert_non_null(fgets(head, sizeof head, f));
+    assert_non_null(fgets(row, sizeof row, f));
+    fclose(f);
+    static const char lcm_cols[] =
+        "t_s,tick,filter_updated,disp_x_m,disp_y_m,disp_z_m,vel_x_mps,vel_y_mps,vel_z_mps,"
+        "acc_x_mps2,acc_y_mps2,acc_z_mps2,dyn_disp_x_m,dyn_disp_y_m,dyn_disp_z_m,"
+        "disp_sigma_x_m,disp_sigma_y_m,disp_sigma_z_m,vel_sigma_x_mps,vel_sigma_y_mps,"
+        "vel_sigma_z_mps,";   /* vpms-log2csv's outputs.csv up to acc_sigma (not on the bus) */
+    assert_true(strncmp(head, lcm_cols, sizeof lcm_cols - 1u) == 0);
+    assert_non_null(strstr(head, ",vel_rel_x_mps,"));
+    assert_non_null(strstr(head, ",acc_rel_sigma_z_mps2,valid,integrity,ds_age_s\n"));
+    double t_s, dx;
+    long long tick;
+    int upd;
+    assert_int_equal(sscanf(row, "%lf,%lld,%d,%lf", &t_s, &tick, &upd, &dx), 4);
+    assert_true(fabs(t_s - 3.0) < 1e-12);
+    assert_int_equal(tick, 3000);
+    assert_int_equal(upd, 1);
+    assert_true(fabs(dx - g_loop.seen.disp_body1_m[0]) <= 1e-8 * fabs(dx));
+    const char *tail = strrchr(row, ',');
+    assert_non_null(tail);
+    assert_true(fabs(atof(tail + 1) - g_loop.seen.ds_age_s) < 1e-9);
+    assert_non_null(strstr(row, ",1,0x0,"));   /* valid, no reasons */
 }
 
 static void test_classic_shuffled_equals_offline(void **state)

@@ -101,7 +101,7 @@ fi
 # the emulated CPU of a loaded host keeps up), 12 s of data; link down for 0.5 s of
 # data at about 3 s; a monitor judges the output frames on the bus
 SLOW=2
-vpms-can-run --monitor vcan0 --seed $SEED --duration 12 --judge 10:12 > /tmp/mon.txt 2>&1 & MON=$!
+vpms-can-run --monitor vcan0 --seed $SEED --duration 12 --judge 10:12 --csv /tmp/mon.csv > /tmp/mon.txt 2>&1 & MON=$!
 vpms-can-run --can vcan0 --seed $SEED --duration 12 --realtime 100000 --slow $SLOW --judge 10:12 > /tmp/fault.txt 2>&1 & RUN=$!
 sleep 1
 vpms-can-sim --can vcan0 --seed $SEED --duration 12 --realtime --slow $SLOW --fault-crc 5 --fault-repeat 4 --fault-errframes > /tmp/fsim.txt 2>&1 & SIM=$!
@@ -110,6 +110,7 @@ wait $SIM; wait $RUN; wait $MON
 echo "VPMS-FSIM $(cat /tmp/fsim.txt)"
 echo "VPMS-FAULT $(grep RESULT /tmp/fault.txt || cat /tmp/fault.txt)"
 echo "VPMS-MON $(grep RESULT /tmp/mon.txt || cat /tmp/mon.txt)"
+echo "VPMS-CSV rows=$(wc -l < /tmp/mon.csv) valid=$(grep -c ',1,0x0,' /tmp/mon.csv) head=$(head -n 1 /tmp/mon.csv | cut -d, -f1-4)"
 # the fault-free reference over the same window: the offline run, same seed and duration
 vpms-can-run --offline --seed $SEED --duration 12 --judge 10:12 > /tmp/off12.txt 2>&1
 echo "VPMS-OFF12 $(grep RESULT /tmp/off12.txt)"
@@ -163,6 +164,7 @@ delivered=$(( $(val VPMS-FAULT imu1_accepted) + $(val VPMS-FAULT imu1_rejected) 
 check "fault run: data flowed again after the reconnect (IMU1 samples delivered $delivered of 12001, 0.5 s down)" "$(ge "$delivered" 8000)"
 # accuracy (issue 10), judged on the outputs flagged valid
 check "fault run, monitor: output sets decoded from the bus ($(val VPMS-MON sets) of 1201; the link was down 0.5 s)" "$(ge "$(val VPMS-MON sets)" 900)"
+check "fault run, monitor: CSV of the decoded outputs ($(val VPMS-CSV rows) lines = 1 + $(val VPMS-MON sets), $(val VPMS-CSV valid) valid rows)" "$( [ "$(val VPMS-CSV rows)" = $(( $(val VPMS-MON sets) + 1 )) ] && [ "$(val VPMS-CSV valid)" = "$(val VPMS-MON valid)" ] && echo 1 || echo 0)"
 check "fault run, monitor: every frame's FAULT bit agrees with the decoded valid flag" "$(is "$(val VPMS-MON status_mismatch)" 0)"
 check "fault run, monitor: no output flagged valid beyond 5 sigma (worst |error|/sigma $(val VPMS-MON worst_valid_ratio))" "$(is "$(val VPMS-MON valid_beyond_5sigma)" 0)"
 check "fault run, consumer: no output flagged valid beyond 5 sigma, outage included ($(val VPMS-FAULT valid) valid of $(val VPMS-FAULT judged), worst $(val VPMS-FAULT worst_valid_ratio))" "$(is "$(val VPMS-FAULT valid_beyond_5sigma)" 0)"

@@ -317,6 +317,9 @@ int can_run_monitor(const char *iface, const can_run_opts_t *o, can_run_result_t
     const int64_t last_us = (n_ticks - n_ticks % (int64_t)cfg.filter_divisor) * per;
     vpms_can_rx_init(&rx);
     can_judge_init(&res->judge, o);
+    if (o->csv != NULL) {
+        can_run_csv_header(o->csv);
+    }
     vpms_output_t cur;
     memset(&cur, 0, sizeof cur);
     unsigned mask = 0u, faults = 0u;   /* PDUs of cur seen; of them flagged FAULT */
@@ -362,7 +365,12 @@ int can_run_monitor(const char *iface, const can_run_opts_t *o, can_run_result_t
         if (sim_truth_eval(&g_sc, cur.t_us, &tr) == VPMS_OK) {
             can_judge_add(&res->judge, &cur, &tr);
         }
+        cur.tick = (uint64_t)(cur.t_us / per);   /* the bus has no tick: t on the IMU grid */
+        cur.filter_updated = 1;
         res->last = cur;
+        if (o->csv != NULL) {
+            can_run_csv_row(o->csv, &cur);
+        }
         if (cur.t_us >= last_us) {
             break;
         }
@@ -376,6 +384,49 @@ int can_run_monitor(const char *iface, const can_run_opts_t *o, can_run_result_t
     can_socket_close(&sock);
     can_judge_finish(&res->judge);
     return 0;
+}
+
+static void csv3(FILE *f, const char *name, const char *unit)
+{
+    fprintf(f, ",%s_x_%s,%s_y_%s,%s_z_%s", name, unit, name, unit, name, unit);
+}
+
+void can_run_csv_header(FILE *f)
+{
+    fprintf(f, "t_s,tick,filter_updated");
+    csv3(f, "disp", "m");
+    csv3(f, "vel", "mps");
+    csv3(f, "acc", "mps2");
+    csv3(f, "dyn_disp", "m");
+    csv3(f, "disp_sigma", "m");
+    csv3(f, "vel_sigma", "mps");
+    csv3(f, "vel_rel", "mps");
+    csv3(f, "acc_rel", "mps2");
+    csv3(f, "vel_rel_sigma", "mps");
+    csv3(f, "acc_rel_sigma", "mps2");
+    fprintf(f, ",valid,integrity,ds_age_s\n");
+}
+
+static void csv_v3(FILE *f, const double v[3])
+{
+    fprintf(f, ",%.9g,%.9g,%.9g", v[0], v[1], v[2]);
+}
+
+void can_run_csv_row(FILE *f, const vpms_output_t *o)
+{
+    fprintf(f, "%.9g,%llu,%d", (double)o->t_us * 1e-6, (unsigned long long)o->tick,
+            o->filter_updated ? 1 : 0);
+    csv_v3(f, o->disp_body1_m);
+    csv_v3(f, o->vel_body1_mps);
+    csv_v3(f, o->acc_body1_mps2);
+    csv_v3(f, o->dyn_disp_body1_m);
+    csv_v3(f, o->disp_sigma_m);
+    csv_v3(f, o->vel_sigma_mps);
+    csv_v3(f, o->vel_rel_body1_mps);
+    csv_v3(f, o->acc_rel_body1_mps2);
+    csv_v3(f, o->vel_rel_sigma_mps);
+    csv_v3(f, o->acc_rel_sigma_mps2);
+    fprintf(f, ",%d,0x%x,%.9g\n", o->valid ? 1 : 0, (unsigned)o->integrity, o->ds_age_s);
 }
 
 /* The judgement's fields of a RESULT line. */

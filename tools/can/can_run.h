@@ -24,6 +24,7 @@ typedef struct {
     int publish_outputs;      /**< output frames on the bus (default 1) */
     double judge_from_s, judge_to_s; /**< accuracy window of can_judge_t (data time, s);
                                           both 0: the last 2 s of the run */
+    FILE *csv;                /**< monitor: every decoded output as a CSV row (NULL: none) */
 } can_run_opts_t;
 
 /**
@@ -100,6 +101,12 @@ int can_run_socket(const char *iface, const can_run_opts_t *o, can_run_result_t 
  *  Ends after the output of the run's last filter update or 3 s without one.
  *  @return 0 ok, 1 error (message on log). */
 int can_run_monitor(const char *iface, const can_run_opts_t *o, can_run_result_t *res, FILE *log);
+
+/** CSV of outputs decoded from the bus: vpms-log2csv's outputs.csv columns up to
+ *  vel_sigma (same names, %.9g; acc_sigma is not on the bus), then vel_rel, acc_rel
+ *  and their sigmas, valid, integrity (hex VPMS_INV_* bits), ds_age_s. */
+void can_run_csv_header(FILE *f);
+void can_run_csv_row(FILE *f, const vpms_output_t *o);
 
 /** One "RESULT key=value ..." line (the QEMU test parses it). */
 void can_run_print(FILE *f, const char *tag, const can_run_result_t *res);

@@ -6,7 +6,7 @@
  *                [--duration T] [--stall-ms MS] [--realtime BUDGET_US] [--no-publish]
  *                [--slow N] [--judge FROM:TO]
  * --monitor: decode the output frames another vpms-can-run puts on the bus and judge
- * them against the truth (RESULT monitor ...).
+ * them against the truth (RESULT monitor ...); --csv FILE writes them as CSV.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,6 +24,7 @@ static const cli_opt_t OPTS[] = {
     {"--can", "IFACE", "SocketCAN interface", "consume the frames of vpms-can-sim"},
     {"--offline", NULL, NULL, "run the scenario without CAN (the reference digest)"},
     {"--monitor", "IFACE", "SocketCAN interface", "decode the output frames on the bus and judge them against the truth"},
+    {"--csv", "FILE", "path", "--monitor: every decoded output as a CSV row (vpms-log2csv's column names)"},
     {"--judge", "FROM:TO", "s of data time; default the last 2 s", "window of the accuracy judged on valid outputs"},
     {"--scenario", "NAME", "paper|tactical; default paper", "simulator scenario"},
     {"--seed", "S", "integer >= 0; default 1", "simulator seed"},
@@ -43,7 +44,7 @@ int main(int argc, char **argv)
     }
     can_run_opts_t o;
     can_run_opts_default(&o);
-    const char *iface = NULL, *mon = NULL;
+    const char *iface = NULL, *mon = NULL, *csv = NULL;
     int offline = 0;
     unsigned long long u;
     long long n;
@@ -59,6 +60,8 @@ int main(int argc, char **argv)
                 iface = v;
             } else if (strcmp(a, "--monitor") == 0) {
                 mon = v;
+            } else if (strcmp(a, "--csv") == 0) {
+                csv = v;
             } else if (strcmp(a, "--judge") == 0 &&
                        sscanf(v, "%lf:%lf", &o.judge_from_s, &o.judge_to_s) == 2 &&
                        o.judge_to_s > o.judge_from_s) {
@@ -100,7 +103,16 @@ int main(int argc, char **argv)
         return 0;
     }
     if (mon != NULL) {
-        if (can_run_monitor(mon, &o, &r, stderr) != 0) {
+        if (csv != NULL && (o.csv = fopen(csv, "w")) == NULL) {
+            fprintf(stderr, "%s: cannot write %s\n", PROG, csv);
+            return 1;
+        }
+        const int rc = can_run_monitor(mon, &o, &r, stderr);
+        if (o.csv != NULL && fclose(o.csv) != 0) {
+            fprintf(stderr, "%s: cannot write %s\n", PROG, csv);
+            return 1;
+        }
+        if (rc != 0) {
             return 1;
         }
         can_run_print_monitor(stdout, &r);
