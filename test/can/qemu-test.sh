@@ -13,8 +13,8 @@
 #      consumer itself, against the truth of the same seed: no output flagged valid
 #      is beyond 5 sigma on any axis; once the bus is back the output is valid again
 #      within 7 s; over 10-12 s at least half the outputs are valid and their
-#      error RMS (worst axis) is within 2x the fault-free run's (the offline run,
-#      same seed, same window). Accuracy is judged on the outputs flagged valid:
+#      error RMS (worst axis) is within 2x the fault-free run's (the offline run of
+#      step 1, same seed, same window). Accuracy is judged on the outputs flagged valid:
 #      under machine load the real-time consumer misses deadlines now and then and
 #      coasts, and says so in the integrity bits.
 # Usage: qemu-test.sh BUILD_DIR   (needs BUILD/can-vm/vpms-can-{sim,run}: make can-vm)
@@ -82,7 +82,8 @@ for m in can can-raw can-bcm can-dev vcan; do insmod /lib/can/$m.ko || echo "VPM
 ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 && ip link set vcan0 up || echo "VPMS-ERR vcan0"
 echo "VPMS-MTU $(cat /sys/class/net/vcan0/mtu)"
 SEED=7; DUR=20
-vpms-can-run --offline --seed $SEED --duration $DUR > /tmp/off.txt 2>&1
+# (also the fault run's fault-free reference: its outputs up to 12 s are a 12 s run's)
+vpms-can-run --offline --seed $SEED --duration $DUR --judge 10:12 > /tmp/off.txt 2>&1
 echo "VPMS-OFF $(grep RESULT /tmp/off.txt)"
 echo 16777216 > /proc/sys/net/core/rmem_max
 [ -x /bin/candump ] && { candump -L -r 16777216 vcan0 > /tmp/dump.log & DUMP=$!; sleep 0.5; }
@@ -111,9 +112,6 @@ echo "VPMS-FSIM $(cat /tmp/fsim.txt)"
 echo "VPMS-FAULT $(grep RESULT /tmp/fault.txt || cat /tmp/fault.txt)"
 echo "VPMS-MON $(grep RESULT /tmp/mon.txt || cat /tmp/mon.txt)"
 echo "VPMS-CSV rows=$(wc -l < /tmp/mon.csv) valid=$(grep -c ',1,0x0,' /tmp/mon.csv) head=$(head -n 1 /tmp/mon.csv | cut -d, -f1-4)"
-# the fault-free reference over the same window: the offline run, same seed and duration
-vpms-can-run --offline --seed $SEED --duration 12 --judge 10:12 > /tmp/off12.txt 2>&1
-echo "VPMS-OFF12 $(grep RESULT /tmp/off12.txt)"
 echo "VPMS-DONE"
 poweroff -f
 INIT
@@ -173,7 +171,7 @@ rec=$(val VPMS-MON recover_s)
 # is reset after recovery_gate_s (2 s) gated, then flagged RESET and SETTLING for
 # settle_s (2 s) each
 check "fault run, monitor: valid again within 7 s of the bus coming back (back at $(val VPMS-MON back_s) s, valid after $rec s)" "$(awk -v r="$rec" 'BEGIN { print (r != "" && r + 0 >= 0 && r + 0 <= 7) ? 1 : 0 }')"
-e_fault=$(val VPMS-MON win_rms_max); e_clean=$(val VPMS-OFF12 win_rms_max); n_win=$(val VPMS-MON win_valid)
+e_fault=$(val VPMS-MON win_rms_max); e_clean=$(val VPMS-OFF win_rms_max); n_win=$(val VPMS-MON win_valid)
 check "fault run, monitor: accurate after the bus came back: 10-12 s, $n_win of $(val VPMS-MON win_n) outputs valid, their error $e_fault m (RMS, worst axis) <= 2 x fault-free $e_clean m" \
     "$(awk -v a="$e_fault" -v b="$e_clean" -v n="$n_win" -v w="$(val VPMS-MON win_n)" 'BEGIN { print (a != "" && b != "" && a + 0 == a + 0 && b + 0 > 0 && a + 0 <= 2 * (b + 0) && n + 0 >= (w + 0) / 2 && w + 0 >= 150) ? 1 : 0 }')"
 echo "can-vm: $pass passed, $fail failed"
