@@ -11,6 +11,9 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "can/can_run.h"
@@ -27,6 +30,11 @@ typedef struct {
     int64_t drop_ds_from_us, drop_ds_to_us;   /* DS frames of samples in [from, to) lost */
     unsigned dropped;
     uint64_t flows;
+    /* a monitor decoding the runner's output frames (what a recorder on the bus sees) */
+    vpms_can_rx_t mon;
+    vpms_output_t seen;       /* the last output, assembled from its PDUs */
+    uint64_t out_sets;        /* OUT_INTEG PDUs decoded */
+    uint64_t fault_frames;    /* output frames flagged FAULT */
 } loop_t;
 
 static can_sim_t g_prod;
@@ -108,6 +116,13 @@ static int loop_send(void *ctx, const vpms_can_frame_t *f)
     if (f->id == vpms_can_pdu_info(VPMS_CAN_PDU_FLOW)->id) {
         ++L->flows;
     }
+    unsigned pdu;
+    vpms_can_payload_t p;
+    if (vpms_can_rx_frame(&L->mon, f, &pdu, &p) == VPMS_OK &&
+        vpms_can_decode_output(pdu, &p, &L->seen) == VPMS_OK) {
+        L->out_sets += pdu == VPMS_CAN_PDU_OUT_INTEG;
+        L->fault_frames += (p.status & VPMS_CAN_STATUS_FAULT) != 0u;
+    }
     return 0;
 }
 
@@ -132,6 +147,7 @@ static void run_case(double duration, int classic, int shuffle, unsigned crc, un
     g_loop.prod = &g_prod;
     g_loop.shuffle = shuffle;
     rng_seed(&g_loop.rng, 99u);
+    vpms_can_rx_init(&g_loop.mon);
     g_loop.drop_ds_from_us = drop_from;
     g_loop.drop_ds_to_us = drop_to;
     can_bus_t bus = { &g_loop, loop_recv, loop_send, NULL, loop_wall };
@@ -156,6 +172,27 @@ static void assert_clean(const can_run_result_t *off, const can_run_result_t *r)
     assert_int_equal(r->step_errors, off->step_errors);
 }
 
+/* The last output as the monitor decoded it from the bus equals the runner's:
+ * values bit for bit, integrity and counters exactly, ds_age to its 1 ms step. */
+static void assert_monitor_saw(const can_run_result_t *r)
+{
+    const vpms_output_t *a = &g_loop.seen, *b = &r->last;
+    assert_int_equal(g_loop.mon.e2e[VPMS_CAN_PDU_OUT_INTEG].lost, 0u);
+    assert_int_equal(a->t_us, b->t_us);
+    assert_memory_equal(a->disp_body1_m, b->disp_body1_m, sizeof b->disp_body1_m);
+    assert_memory_equal(a->dyn_disp_body1_m, b->dyn_disp_body1_m, sizeof b->dyn_disp_body1_m);
+    assert_memory_equal(a->vel_sigma_mps, b->vel_sigma_mps, sizeof b->vel_sigma_mps);
+    assert_memory_equal(a->vel_rel_body1_mps, b->vel_rel_body1_mps, sizeof b->vel_rel_body1_mps);
+    assert_memory_equal(a->acc_rel_body1_mps2, b->acc_rel_body1_mps2, sizeof b->acc_rel_body1_mps2);
+    assert_memory_equal(a->vel_rel_sigma_mps, b->vel_rel_sigma_mps, sizeof b->vel_rel_sigma_mps);
+    assert_memory_equal(a->acc_rel_sigma_mps2, b->acc_rel_sigma_mps2, sizeof b->acc_rel_sigma_mps2);
+    assert_memory_equal(&a->counters, &b->counters, sizeof b->counters);
+    assert_int_equal(a->integrity, b->integrity);
+    assert_int_equal(a->valid, b->valid);
+    assert_true(fabs(a->ds_age_s - b->ds_age_s) <= 0.5e-3 + 1e-12);
+    /* health goes out every 10th update: the last one sent, not necessarily the last tick */
+}
+
 static void test_fd_lockstep_equals_offline(void **state)
 {
     (void)state;
@@ -168,6 +205,43 @@ static void test_fd_lockstep_equals_offline(void **state)
     assert_int_equal(r.health[VPMS_SENSOR_IMU1].accepted, 3001u);
     assert_int_equal(r.health[VPMS_SENSOR_IMU1].missing, 0u);
     assert_true(g_loop.flows >= 300u);
+    assert_int_equal(g_loop.out_sets, 301u);   /* one output set per filter update */
+    assert_monitor_saw(&r);
+    assert_true(r.last.valid);
+    assert_true(g_loop.seen.ds_age_s <= 0.011);
+    assert_true(g_loop.fault_frames % 6u == 0u);
+    /* the monitor's CSV: vpms-log2csv's column names where they exist, the values back */
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    g_loop.seen.tick = 3000u;          /* what the monitor sets: t / IMU period */
+    g_loop.seen.filter_updated = 1;
+    can_run_csv_header(f);
+    can_run_csv_row(f, &g_loop.seen);
+    rewind(f);
+    char head[1024], row[1024];
+    assert_non_null(fgets(head, sizeof head, f));
+    assert_non_null(fgets(row, sizeof row, f));
+    fclose(f);
+    static const char lcm_cols[] =
+        "t_s,tick,filter_updated,disp_x_m,disp_y_m,disp_z_m,vel_x_mps,vel_y_mps,vel_z_mps,"
+        "acc_x_mps2,acc_y_mps2,acc_z_mps2,dyn_disp_x_m,dyn_disp_y_m,dyn_disp_z_m,"
+        "disp_sigma_x_m,disp_sigma_y_m,disp_sigma_z_m,vel_sigma_x_mps,vel_sigma_y_mps,"
+        "vel_sigma_z_mps,";   /* vpms-log2csv's outputs.csv up to acc_sigma (not on the bus) */
+    assert_true(strncmp(head, lcm_cols, sizeof lcm_cols - 1u) == 0);
+    assert_non_null(strstr(head, ",vel_rel_x_mps,"));
+    assert_non_null(strstr(head, ",acc_rel_sigma_z_mps2,valid,integrity,ds_age_s\n"));
+    double t_s, dx;
+    long long tick;
+    int upd;
+    assert_int_equal(sscanf(row, "%lf,%lld,%d,%lf", &t_s, &tick, &upd, &dx), 4);
+    assert_true(fabs(t_s - 3.0) < 1e-12);
+    assert_int_equal(tick, 3000);
+    assert_int_equal(upd, 1);
+    assert_true(fabs(dx - g_loop.seen.disp_body1_m[0]) <= 1e-8 * fabs(dx));
+    const char *tail = strrchr(row, ',');
+    assert_non_null(tail);
+    assert_true(fabs(atof(tail + 1) - g_loop.seen.ds_age_s) < 1e-9);
+    assert_non_null(strstr(row, ",1,0x0,"));   /* valid, no reasons */
 }
 
 static void test_classic_shuffled_equals_offline(void **state)
@@ -197,6 +271,14 @@ static void test_faults_counted(void **state)
     assert_int_equal(r.health[VPMS_SENSOR_IMU2].missing, 0u);
     assert_int_equal(r.health[VPMS_SENSOR_DS].accepted, off.health[VPMS_SENSOR_DS].accepted - 20u);
     assert_int_equal(r.ph[VPMS_CAN_PH_TIMEOUT], 0u);   /* later data showed them lost */
+    /* judged on every filter update: never valid beyond 5 sigma, the same as offline */
+    assert_int_equal(r.judge.judged, 301u);
+    assert_int_equal(r.judge.valid_beyond, 0u);
+    assert_true(r.judge.worst_ratio > 0.0 && r.judge.worst_ratio <= 5.0);
+    assert_int_equal(off.judge.judged, 301u);
+    assert_int_equal(off.judge.valid_beyond, 0u);
+    assert_int_equal(r.judge.win_n, 201u);   /* default window: the last 2 s */
+    assert_true(r.judge.win_valid > 0u && r.judge.win_rms_max < 0.1);
 }
 
 static void test_stall_timeout(void **state)
@@ -209,6 +291,13 @@ static void test_stall_timeout(void **state)
     assert_int_equal(r.ph[VPMS_CAN_PH_TIMEOUT], 51u);
     assert_int_equal(r.health[VPMS_SENSOR_IMU1].accepted, 2001u);
     assert_int_equal(r.health[VPMS_SENSOR_DS].accepted, off.health[VPMS_SENSOR_DS].accepted - 51u);
+    /* on the bus: the output flagged DS-stale, with the DS age of the outage */
+    assert_monitor_saw(&r);
+    assert_false(g_loop.seen.valid);
+    assert_true(g_loop.seen.integrity & VPMS_INV_DS_STALE);
+    assert_true(g_loop.seen.ds_age_s > 0.49 && g_loop.seen.ds_age_s < 0.52);
+    /* the six frames of an invalid output are all flagged, the last one among them */
+    assert_true(g_loop.fault_frames >= 6u && g_loop.fault_frames % 6u == 0u);
 }
 
 int main(void)
