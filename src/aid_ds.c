@@ -6,7 +6,16 @@
  */
 #include "sys.h"
 
-/* IMU2: z = R_M2 - (R_N + A_NS (R_K2c + R_K1c)) */
+/* IMU2: z = R_M2 - (R_N + A_NS (R_K2c + R_K1c)). The innovation takes the
+ * carried attitude a_ns; the Jacobian H (DS bias, scale and misalignment
+ * columns, the noise rotated into ECS) takes the NS's own carry ep.a_ns_jac.
+ * With both from the same carried attitude its error c enters z as c x L and
+ * H as c, and H^T z rectifies it: E[c x (c x L)] != 0 drives the DS bias
+ * along the lever L by a seed-independent amount (quadratic in c, 10-50 mm
+ * for IMU1 flexing 0.02-0.04 deg against the NS with the IMU1 carry, and
+ * for a fuselage rotating above the NS Nyquist with the NS carry). H's
+ * columns are smooth in the attitude: any attitude within 1e-3 rad of the
+ * truth whose error is independent of c gives the same first-order update. */
 void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3],
                 const double r_k1c[3], vpms_status_t *worst)
 {
@@ -23,7 +32,7 @@ void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3]
     vpms_status_t st = vpms_em_innovation_imu2(&f2->est, s->ep.mech[VPMS_IMU2].r_ecef, r_n, a_ns,
                                                s->ep.ds.r_k2_ns_m, r_k1c, z, r_k2c);
     if (st == VPMS_OK) {
-        st = vpms_em_measurement(&f2->model, a_ns, r_k2c, h, l1);
+        st = vpms_em_measurement(&f2->model, CM3(s->ep.a_ns_jac), r_k2c, h, l1);
     }
     double z_raw[3];
     if (st == VPMS_OK) {

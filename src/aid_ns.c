@@ -126,7 +126,7 @@ void sys_aid_ns_attitude(struct vpms_sys *s, vpms_status_t *worst)
     s->ep.ns_fresh = 0;
 }
 
-/* IMU1: z = R_M1 - (R_N + A_NS (R_K1 - dR_IS)) */
+/* IMU1: z = R_M1 - (R_N + A_NS (R_K1 - dR_IS)); H from ep.a_ns_jac (see sys_aid_ds) */
 void sys_aid_ns_position(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3],
                          double r_k1c[3], vpms_status_t *worst)
 {
@@ -140,7 +140,7 @@ void sys_aid_ns_position(struct vpms_sys *s, const double r_n[3], const double a
     vpms_v3_copy(s->ep.mech[VPMS_IMU1].r_ecef, r1);
     vpms_status_t st = vpms_em_innovation_imu1(&f->est, r1, r_n, a_ns, s->cfg.r_k1_ns_m, z);
     if (st == VPMS_OK) {
-        st = vpms_em_measurement(&f->model, a_ns, NULL, h, l1);
+        st = vpms_em_measurement(&f->model, CM3(s->ep.a_ns_jac), NULL, h, l1);
     }
     double z_raw[3];
     if (st == VPMS_OK) {

@@ -88,6 +88,8 @@ typedef struct {
     int ns_ok;                           /* an NS sample young enough at t_us */
     double r_n[3];                       /* then: NS position at t_us, ECS (m) */
     double a_ns[3][3];                   /* ... and attitude, carried (sys_ns_carried) */
+    double a_ns_jac[3][3];               /* ... and the attitude the Jacobians take: the NS's
+                                            own carry (sys_ns_at), see sys_aid_ds */
     double carry_var;                    /* ... its carry variance (rad^2) */
     double q_add[VPMS_N_IMU][6];         /* coast variance booked for this time update */
     int64_t shift_us;                    /* clock steps since the last capture, us */
