@@ -8,14 +8,8 @@
 
 /* IMU2: z = R_M2 - (R_N + A_NS (R_K2c + R_K1c)). The innovation takes the
  * carried attitude a_ns; the Jacobian H (DS bias, scale and misalignment
- * columns, the noise rotated into ECS) takes the NS's own carry ep.a_ns_jac.
- * With both from the same carried attitude its error c enters z as c x L and
- * H as c, and H^T z rectifies it: E[c x (c x L)] != 0 drives the DS bias
- * along the lever L by a seed-independent amount (quadratic in c, 10-50 mm
- * for IMU1 flexing 0.02-0.04 deg against the NS with the IMU1 carry, and
- * for a fuselage rotating above the NS Nyquist with the NS carry). H's
- * columns are smooth in the attitude: any attitude within 1e-3 rad of the
- * truth whose error is independent of c gives the same first-order update. */
+ * columns, the noise rotated into ECS) takes ep.a_ns_jac, the carried
+ * attitude without its fast rotation (sys_jac_track: why). */
 void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3],
                 const double r_k1c[3], vpms_status_t *worst)
 {

@@ -65,6 +65,43 @@ void sys_ns_carried(const struct vpms_sys *s, int64_t t_us, double r_n[3], doubl
     vpms_m3_mul(CM3(rot), CM3(a0), a_ns);
 }
 
+/* The attitude the measurement Jacobians take (sys_aid_ds): the carried
+ * attitude through an alpha-beta tracker on SO(3) (natural frequency
+ * JAC_FN_HZ, damping 0.7: a constant rate is followed without lag, rotation
+ * above ~1 Hz, the fuselage's vibration and IMU1's flex, is not). The DS
+ * bias is observable only through the rotation of H's columns; with H
+ * rotating by the carried attitude, whose error c also puts c x L into z,
+ * the filter reads its own carry error as the rotation signature of a DS
+ * bias along the lever L (errors in variables: a seed-independent drift,
+ * quadratic in c). The slow part of the rotation keeps its information. */
+#define JAC_FN_HZ 0.3
+void sys_jac_track(struct vpms_sys *s, const double a_ns[3][3], double dt_s, double a_jac[3][3])
+{
+    double phi[3], rot[3][3], m[3][3];
+    if (!s->have_jac || !(dt_s > 0.0)) {
+        vpms_m3_copy(a_ns, s->a_jac);
+        vpms_v3_zero(s->w_jac);
+        s->have_jac = 1;
+        vpms_m3_copy(CM3(s->a_jac), a_jac);
+        return;
+    }
+    vpms_v3_scale(s->w_jac, dt_s, phi);
+    vpms_m3_exp(phi, rot);
+    vpms_m3_mul(CM3(rot), CM3(s->a_jac), m);
+    /* residual r: a_ns = exp(K_r) m */
+    vpms_m3_mult(a_ns, CM3(m), rot);
+    vpms_m3_log(CM3(rot), phi);
+    const double wn = 2.0 * 3.14159265358979323846 * JAC_FN_HZ;
+    double alpha = 2.0 * 0.7 * wn * dt_s;
+    alpha = (alpha > 1.0) ? 1.0 : alpha;
+    const double beta = wn * wn * dt_s; /* per second of the residual angle */
+    vpms_v3_axpy(s->w_jac, beta, phi, s->w_jac);
+    vpms_v3_scale(phi, alpha, phi);
+    vpms_m3_exp(phi, rot);
+    vpms_m3_mul(CM3(rot), CM3(m), s->a_jac);
+    vpms_m3_copy(CM3(s->a_jac), a_jac);
+}
+
 void sys_lever_noise(const struct vpms_sys *s, const double rho_ecef[3], double l1[3][3])
 {
     double v = s->cfg.ns.att_lever_sigma_rad * s->cfg.ns.att_lever_sigma_rad;

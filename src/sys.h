@@ -88,8 +88,8 @@ typedef struct {
     int ns_ok;                           /* an NS sample young enough at t_us */
     double r_n[3];                       /* then: NS position at t_us, ECS (m) */
     double a_ns[3][3];                   /* ... and attitude, carried (sys_ns_carried) */
-    double a_ns_jac[3][3];               /* ... and the attitude the Jacobians take: the NS's
-                                            own carry (sys_ns_at), see sys_aid_ds */
+    double a_ns_jac[3][3];               /* ... and the attitude the Jacobians take
+                                            (sys_jac_track), see sys_aid_ds */
     double carry_var;                    /* ... its carry variance (rad^2) */
     double q_add[VPMS_N_IMU][6];         /* coast variance booked for this time update */
     int64_t shift_us;                    /* clock steps since the last capture, us */
@@ -164,6 +164,10 @@ struct vpms_sys {
     double carry_var;                    /* residual variance of the blend (rad^2) */
     double d_mount[3][3];                /* mode 3: smoothed IMU1 -> NS mounting, A_M1^T A_NS */
     int have_mount;
+    double a_jac[3][3];                  /* sys_jac_track: the carried attitude through a
+                                            second-order tracking low-pass on SO(3) */
+    double w_jac[3];                     /* ... its rate, ECS (rad/s) */
+    int have_jac;
     double w1_prev[2][3];                /* IMU1 rate relative to ECS at the last two ticks, body1 */
     int have_w1_prev;                    /* how many of them are held (0..2) */
     int have_ns;
@@ -277,6 +281,7 @@ void sys_ns_at(const vpms_ns_sample_t *ns, const double rate_ecef[3], int64_t t_
  * by ns.attitude_carry (IMU1's attitude history, the measured blend weight,
  * the mounting) from the live state. */
 void sys_ns_carried(const struct vpms_sys *s, int64_t t_us, double r_n[3], double a_ns[3][3]);
+void sys_jac_track(struct vpms_sys *s, const double a_ns[3][3], double dt_s, double a_jac[3][3]);
 /* Add the carried NS attitude's uncertainty (the epoch's carry_var) times the
  * lever arm rho (ECS, m) to a position measurement's L1: sigma^2 [rho x][rho x]^T. */
 void sys_lever_noise(const struct vpms_sys *s, const double rho_ecef[3], double l1[3][3]);

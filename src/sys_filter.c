@@ -164,8 +164,7 @@ void sys_epoch_capture(struct vpms_sys *s, uint64_t k, int64_t t_us)
     if (ep->ns_ok) {
         s->ns_fresh = 0; /* the epoch takes this NS sample's attitude */
         sys_ns_carried(s, t_us, ep->r_n, ep->a_ns);
-        double r_unused[3];
-        sys_ns_at(&s->ns, s->ns_rate_ecef, t_us, r_unused, ep->a_ns_jac);
+        sys_jac_track(s, CM3(ep->a_ns), ep->dt_s, ep->a_ns_jac);
         ep->carry_var = s->carry_var;
     }
     sys_ds_for_epoch(s, t_us);

@@ -64,7 +64,7 @@ static const cli_opt_t OPTS[] = {
     {"--ns-latency-ms", "MS", "0..400", "NS delivery latency"},
     {"--ns-jitter-us", "US", ">= 0", "NS time-stamp error sigma"},
     {"--no-imu1-vib", NULL, NULL, "IMU1 rigid with the NS (no flex at all)"},
-    {"--ns-carry", "MODE", "ns|imu1|blend|mount; default blend", "filter: how the NS attitude is carried between its samples"},
+    {"--ns-carry", "MODE", "ns|imu1|blend|mount; default mount", "filter: how the NS attitude is carried between its samples"},
     {"--att-lever", "RAD", "0..0.1", "filter: carried NS attitude sigma times the lever arms"},
     {"--fault", "KIND:T0:DUR[:ARG]", "s; repeatable, kinds below", "inject a fault into the sample stream (not with --lcm)"},
     {NULL, NULL, NULL, NULL},

@@ -100,7 +100,7 @@ extern "C" {
     X("ns", "max_age_s", ns.max_age_s, F64, "s", 0.5, 1e-3, 10.0, "an older NS sample is not used") \
     X("ns", "attitude_sigma_rad", ns.attitude_sigma_rad, F64, "rad", 5e-4, 0.0, 0.1, \
       "NS attitude as a measurement of IMU1's, 1-sigma per axis; 0 disables") \
-    X("ns", "attitude_carry", ns.attitude_carry, I32, "0..3", 2, 0, 3, \
+    X("ns", "attitude_carry", ns.attitude_carry, I32, "0..3", 3, 0, 3, \
       "NS attitude between samples: 0 own rate, 1 IMU1, 2 measured blend, 3 IMU1 with smoothed mounting") \
     X("ns", "att_lever_sigma_rad", ns.att_lever_sigma_rad, F64, "rad", 0.0, 0.0, 0.1, \
       "fixed 1-sigma of the carried NS attitude times the lever arms, in the position measurements")

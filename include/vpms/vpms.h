@@ -171,8 +171,15 @@ typedef struct {
      *  2 = both, blended on SO(3) with weights from how well each predicted
      *      the next NS sample (running mean squares of both prediction
      *      residuals, inverse-variance weights); the blend's residual variance
-     *      times the lever arm also enters the position measurements' L1.
-     *  Modes 1, 2 need use_imu1 (without IMU1: 0). Default 2. */
+     *      times the lever arm also enters the position measurements' L1;
+     *  3 = IMU1's attitude times the IMU1 -> NS mounting low-passed over ~1 s
+     *      at the NS stamps (exact for any rotation IMU1 shares with the NS;
+     *      IMU1's flex about its mean enters).
+     *  Modes 1-3 need use_imu1 (without IMU1: 0). Default 3.
+     *  Whatever the mode, the measurement Jacobians take the carried attitude
+     *  through a 0.3 Hz tracking low-pass on SO(3) (src/aid_ns.c,
+     *  sys_jac_track): rotation the carry gets wrong must not be read as the
+     *  rotation that makes the DS bias observable. */
     int attitude_carry;
     /** Fixed 1-sigma (rad, per axis) of the carried NS attitude in the position
      *  measurements, times the lever arm (R_K1, R_K1 + R_K2), added to their

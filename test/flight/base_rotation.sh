@@ -1,10 +1,11 @@
 #!/bin/sh
 # Issue 12, short: the paper scenario with the fuselage (NS and IMUs) rotating
 # 0.02 deg at 9 Hz about every axis, NS attitude at 10 Hz (above its Nyquist),
-# IMU1 rigid with the NS, 120 s, seed 1.
-#  - NS attitude carried with the NS's own rate (the estimator before issue
-#    12): the total displacement leaves the DS floor (> 25 % off on some axis);
-#  - carried by IMU1 with its smoothed mounting (ns.attitude_carry = 3): every
+# IMU1 flexing against the NS as in the paper preset, 120 s, seeds 1-4 (means
+# over the runs: one seed's floor can be ~1 mm on an axis).
+#  - negative control: the NS attitude carried with the NS's own rate under a
+#    broadband rotation (0.1 deg RMS, 0.5-10 Hz): far off the DS floor (> 50 %);
+#  - default (IMU1 with its smoothed mounting, ns.attitude_carry = 3): every
 #    axis within 10 % of the DS floor, mean NEES in [3, 12].
 # Usage: sh test/flight/base_rotation.sh BUILD
 B=${1:-build}
@@ -27,7 +28,7 @@ check() { # dir -> "ratio nees"
 run() { # name args...
     name=$1
     shift
-    if ! "$SIM" --duration 120 --quiet --no-imu1-vib --fus-sine 9:0.02,0.02,0.02 --out "$OUT/$name" "$@" >"$OUT/$name.log" 2>&1; then
+    if ! "$SIM" --duration 120 --runs 4 --quiet --out "$OUT/$name" "$@" >"$OUT/$name.log" 2>&1; then
         echo "base_rotation: $name: vpms-sim failed"
         return 1
     fi
@@ -36,14 +37,14 @@ run() { # name args...
 ok() { pass=$((pass + 1)); echo "base_rotation: PASS $1"; }
 ko() { fail=$((fail + 1)); echo "base_rotation: FAIL $1"; }
 
-r=$(run own-rate --ns-carry ns) || r="0 0"
+r=$(run own-rate --ns-carry ns --fus-bb 0.1,0.1,0.1 --fus-band 0.5:10) || r="0 0"
 set -- $r
-if awk "BEGIN{exit !($1 > 0.25)}"; then ok "own-rate carry leaves the DS floor (worst axis $1)"; else ko "own-rate carry: worst axis $1, expected > 0.25"; fi
+if awk "BEGIN{exit !($1 > 0.5)}"; then ok "own-rate carry, broadband, leaves the DS floor (worst axis $1)"; else ko "own-rate carry, broadband: worst axis $1, expected > 0.5"; fi
 
-r=$(run imu1-mount --ns-carry mount) || r="9 0"
+r=$(run default --fus-sine 9:0.02,0.02,0.02) || r="9 0"
 set -- $r
-if awk "BEGIN{exit !($1 <= 0.10)}"; then ok "IMU1 carry at the DS floor (worst axis $1)"; else ko "IMU1 carry: worst axis $1, expected <= 0.10"; fi
-if awk "BEGIN{exit !($2 >= 3 && $2 <= 12)}"; then ok "IMU1 carry NEES $2 in [3, 12]"; else ko "IMU1 carry NEES $2 not in [3, 12]"; fi
+if awk "BEGIN{exit !($1 <= 0.10)}"; then ok "default carry at the DS floor (worst axis $1)"; else ko "default carry: worst axis $1, expected <= 0.10"; fi
+if awk "BEGIN{exit !($2 >= 3 && $2 <= 12)}"; then ok "default carry NEES $2 in [3, 12]"; else ko "default carry NEES $2 not in [3, 12]"; fi
 
 echo "base_rotation: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

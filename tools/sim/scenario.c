@@ -136,7 +136,7 @@
     {                                                                        \
         .position_sigma_m = 0.01, .lever_sigma_m = 0.002, .virtual_sigma_m = 0.01, \
         .max_age_s = 0.5, .attitude_sigma_rad = 5e-4,                        \
-        .attitude_carry = 2, .att_lever_sigma_rad = 0.0,                     \
+        .attitude_carry = 3, .att_lever_sigma_rad = 0.0,                     \
     }
 
 #define VIB_IMU2                                                             \
