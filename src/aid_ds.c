@@ -6,7 +6,10 @@
  */
 #include "sys.h"
 
-/* IMU2: z = R_M2 - (R_N + A_NS (R_K2c + R_K1c)) */
+/* IMU2: z = R_M2 - (R_N + A_NS (R_K2c + R_K1c)). The innovation takes the
+ * carried attitude a_ns; the Jacobian H (DS bias, scale and misalignment
+ * columns, the noise rotated into ECS) takes ep.a_ns_jac, the carried
+ * attitude without its fast rotation (sys_jac_track: why). */
 void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3],
                 const double r_k1c[3], vpms_status_t *worst)
 {
@@ -23,7 +26,7 @@ void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3]
     vpms_status_t st = vpms_em_innovation_imu2(&f2->est, s->ep.mech[VPMS_IMU2].r_ecef, r_n, a_ns,
                                                s->ep.ds.r_k2_ns_m, r_k1c, z, r_k2c);
     if (st == VPMS_OK) {
-        st = vpms_em_measurement(&f2->model, a_ns, r_k2c, h, l1);
+        st = vpms_em_measurement(&f2->model, CM3(s->ep.a_ns_jac), r_k2c, h, l1);
     }
     double z_raw[3];
     if (st == VPMS_OK) {
