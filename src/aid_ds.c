@@ -18,7 +18,8 @@ void sys_aid_ds(struct vpms_sys *s, const double r_n[3], const double a_ns[3][3]
         s->ep.health[VPMS_SENSOR_DS].rejected_gate++; /* no working filter to take it */
         return;
     }
-    double z[3], h[3][N_MAX], l1[3][3], dx[N_MAX], r_k2c[3];
+    double z[3], l1[3][3], r_k2c[3];
+    double (*h)[N_MAX] = s->scr.meas.h, *dx = s->scr.meas.dx; /* off the stack */
     int gated = 0;
     vpms_status_t st = vpms_em_innovation_imu2(&f2->est, s->ep.mech[VPMS_IMU2].r_ecef, r_n, a_ns,
                                                s->ep.ds.r_k2_ns_m, r_k1c, z, r_k2c);

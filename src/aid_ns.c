@@ -90,13 +90,14 @@ void sys_lever_noise(const struct vpms_sys *s, const double rho_ecef[3], double 
  */
 static vpms_status_t attitude_update(struct vpms_sys *s, filt_t *f)
 {
-    double m[3][3], z[3], h[3][N_MAX], l1[3][3], dx[N_MAX];
+    double m[3][3], z[3], l1[3][3];
+    double (*h)[N_MAX] = s->scr.meas.h, *dx = s->scr.meas.dx; /* off the stack */
     int gated = 0;
     vpms_m3_mult(CM3(s->ep.a_m1_at_ns), CM3(s->ep.ns.a_ns_to_ecef), m);
     z[0] = 0.5 * (m[1][2] - m[2][1]);
     z[1] = 0.5 * (m[2][0] - m[0][2]);
     z[2] = 0.5 * (m[0][1] - m[1][0]);
-    memset(h, 0, sizeof h);
+    memset(h, 0, sizeof s->scr.meas.h);
     memset(l1, 0, sizeof l1);
     const double var = s->cfg.ns.attitude_sigma_rad * s->cfg.ns.attitude_sigma_rad;
     for (int i = 0; i < 3; ++i) {
@@ -135,7 +136,8 @@ void sys_aid_ns_position(struct vpms_sys *s, const double r_n[3], const double a
         return;
     }
     filt_t *f = &s->filt[VPMS_IMU1];
-    double z[3], h[3][N_MAX], l1[3][3], dx[N_MAX], r1[3];
+    double z[3], l1[3][3], r1[3];
+    double (*h)[N_MAX] = s->scr.meas.h, *dx = s->scr.meas.dx; /* off the stack */
     int gated = 0;
     vpms_v3_copy(s->ep.mech[VPMS_IMU1].r_ecef, r1);
     vpms_status_t st = vpms_em_innovation_imu1(&f->est, r1, r_n, a_ns, s->cfg.r_k1_ns_m, z);

@@ -528,10 +528,7 @@ vpms_status_t vpms_em_continuous(const vpms_em_model_t *m, const vpms_em_lin_t *
 /* Psi (or a Horner partial) over x = [a(9), gyro Markov(3), accel Markov(3)]:
  * rows of a are dense (15 columns); the Markov rows are diagonal, since no
  * Markov state depends on anything but itself. */
-typedef struct {
-    double a[VPMS_EM_NA][NXC];
-    double m[VPMS_EM_NMC];
-} em_psi_t;
+typedef vpms_em_psi_t em_psi_t; /* a: VPMS_EM_NA x NXC */
 
 /* Fxx T scaled blocks. */
 typedef struct {
@@ -578,15 +575,15 @@ static void y_times(const em_y_t *y, const em_psi_t *b, em_psi_t *out)
     }
 }
 
-vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *lin,
-                                 double t_s, int order, vpms_em_disc_t *out)
+vpms_status_t vpms_em_discretize_ws(const vpms_em_model_t *m, const vpms_em_lin_t *lin,
+                                    double t_s, int order, vpms_em_disc_t *out,
+                                    vpms_em_disc_work_t *work)
 {
     em_blocks_t b;
     em_y_t y;
-    em_psi_t psi, tmp;
     vpms_status_t st;
     int is2;
-    if (m == NULL || lin == NULL || out == NULL) {
+    if (m == NULL || lin == NULL || out == NULL || work == NULL) {
         return VPMS_E_NULL;
     }
     if (!model_ok(m)) {
@@ -603,6 +600,7 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
         || order > VPMS_EM_ORDER_MAX) {
         return VPMS_E_RANGE;
     }
+    em_psi_t *psi = &work->psi, *tmp = &work->tmp;
     is2 = m->kind == VPMS_EM_IMU2;
     make_blocks(lin, &b);
     y.t = t_s;
@@ -622,36 +620,36 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
      * B_{j-1} = E + Y B_j / (j+1), Psi = B_0. The first step is Y itself. */
     for (int r = 0; r < VPMS_EM_NA; ++r) {
         for (int c = 0; c < NXC; ++c) {
-            psi.a[r][c] = (r == c) ? 1.0 : 0.0;
+            psi->a[r][c] = (r == c) ? 1.0 : 0.0;
         }
     }
     for (int k = 0; k < VPMS_EM_NMC; ++k) {
-        psi.m[k] = 1.0;
+        psi->m[k] = 1.0;
     }
     for (int j = order; j >= 1; --j) {
         const double s = 1.0 / (double)(j + 1);
-        y_times(&y, &psi, &tmp);
+        y_times(&y, psi, tmp);
         for (int r = 0; r < VPMS_EM_NA; ++r) {
             /* E + s tmp: off the diagonal 0 + s t (the + 0.0 keeps the sign of
              * zero that 0.0 + s t gives), one pass, no test per element */
             for (int c = 0; c < NXC; ++c) {
-                psi.a[r][c] = s * tmp.a[r][c] + 0.0;
+                psi->a[r][c] = s * tmp->a[r][c] + 0.0;
             }
-            psi.a[r][r] = 1.0 + s * tmp.a[r][r];
+            psi->a[r][r] = 1.0 + s * tmp->a[r][r];
         }
         for (int k = 0; k < VPMS_EM_NMC; ++k) {
-            psi.m[k] = 1.0 + s * tmp.m[k];
+            psi->m[k] = 1.0 + s * tmp->m[k];
         }
     }
 
     /* Phi_x = E + Y Psi (rows of a; the Markov diagonal). */
-    y_times(&y, &psi, &tmp);
+    y_times(&y, psi, tmp);
     for (int r = 0; r < VPMS_EM_NA; ++r) {
         for (int c = 0; c < VPMS_EM_NA; ++c) {
-            out->phi_aa[r][c] = ((r == c) ? 1.0 : 0.0) + tmp.a[r][c];
+            out->phi_aa[r][c] = ((r == c) ? 1.0 : 0.0) + tmp->a[r][c];
         }
         for (int c = 0; c < VPMS_EM_NMC; ++c) {
-            out->phi_am[r][c] = tmp.a[r][X_GM + c];
+            out->phi_am[r][c] = tmp->a[r][X_GM + c];
         }
     }
 
@@ -665,7 +663,7 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
         acol[k] = acc_col(k);
     }
     for (int r = 0; r < VPMS_EM_NA; ++r) {
-        const double *pr = psi.a[r];
+        const double *pr = psi->a[r];
         for (int k = 0; k < 12; ++k) {
             out->phi_ab[r][gcol[k]] =
                 t_s * (pr[0] * b.fg[0][k] + pr[1] * b.fg[1][k] + pr[2] * b.fg[2][k]);
@@ -692,8 +690,8 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
     {
         const int off = is2 ? 3 : 0;
         for (int k = 0; k < VPMS_EM_NMC; ++k) {
-            out->markov_phi[off + k] = 1.0 + tmp.m[k];
-            out->markov_gamma[off + k] = t_s * psi.m[k] * m->markov_gain[k];
+            out->markov_phi[off + k] = 1.0 + tmp->m[k];
+            out->markov_gamma[off + k] = t_s * psi->m[k] * m->markov_gain[k];
         }
         if (is2) {
             for (int k = 0; k < 3; ++k) {
@@ -719,6 +717,13 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
     out->nm = m->nm;
     out->nb = m->nb;
     return VPMS_OK;
+}
+
+vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *lin,
+                                 double t_s, int order, vpms_em_disc_t *out)
+{
+    vpms_em_disc_work_t work;
+    return vpms_em_discretize_ws(m, lin, t_s, order, out, &work);
 }
 
 vpms_status_t vpms_em_ud_model(const vpms_em_disc_t *d, vpms_ud_model_t *um)

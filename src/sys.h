@@ -104,6 +104,34 @@ typedef struct {
     vpms_filter_report_t report[VPMS_N_IMU];
 } sys_epoch_t;
 
+/* Output covariance: the 15-state block of each filter it reads (theta, dU,
+ * dR, accelerometer systematic and Markov). */
+#define SYS_COV_BLK 15
+
+/*
+ * Filter-context scratch: the working arrays of one stage at a time (a union:
+ * nothing lives in it from one stage to the next), kept off the stack so the
+ * worst chain stays within a small target's budget (README, the M7 section).
+ * The 1 kHz context never touches it (split mode: it preempts the epoch).
+ */
+typedef union {
+    struct { /* a vector measurement (aid_*.c -> sys_measure) */
+        double h[3][N_MAX];        /* the caller's H (ECS rows, internal order) */
+        double dx[N_MAX];          /* the caller's dx */
+        double hc[3 * N_MAX];      /* sys_measure: whitened rows, length n each */
+        double k[N_MAX];           /* ... the gain of one scalar */
+        double dx_try[N_MAX];      /* ... dx under the accepted scalars */
+    } meas;
+    struct { /* the outputs' covariance and the reports (sys_output.c) */
+        double p[VPMS_N_IMU][SYS_COV_BLK][SYS_COV_BLK];
+        double j1[6][9], j2[6][9], jp1[6][9], jp2[6][9];
+        double cov_e[6][6];
+        double jj[3][SYS_COV_BLK], jb[3][SYS_COV_BLK];
+        double d[N_MAX];           /* fill_report: the diagonal of P */
+    } ocov;
+    vpms_em_disc_work_t disc;      /* the time update's discretisation */
+} sys_scratch_t;
+
 /* Fault handling of one IMU (sys_intake.c, sys_integrity.c). */
 typedef struct {
     double mean[6], var[6];    /* running mean / variance of (w, f) samples, body */
@@ -148,7 +176,7 @@ struct vpms_sys {
     /* shared scratch: the filters run one after another */
     double work[WORK_LEN];
     vpms_em_disc_t disc;                 /* Phi, Gamma, Q1 of the time update running */
-    double ud_snapshot[VPMS_UD_PACKED_LEN(N_MAX)]; /* restore point for a gated measurement */
+    sys_scratch_t scr;                   /* filter-context scratch (one stage at a time) */
     vpms_hp2_t hp;
     vpms_ns_sample_t ns;                 /* latest accepted NS sample */
     double ns_rate_ecef[3];              /* NS attitude rate from its last two samples, rad/s */

@@ -10,6 +10,8 @@
  * (vpms_step) or in a lower-priority task (vpms_epoch), and its corrections
  * are handed back (sys_correct.c, sys_epoch_apply).
  */
+#include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "sys.h"
@@ -57,7 +59,8 @@ static vpms_status_t time_update(struct vpms_sys *s, int which)
     const double dt = ep->dt_s / (double)n_sub;
     vpms_status_t st = ep->lin_st[which];
     if (st == VPMS_OK) {
-        st = vpms_em_discretize(&f->model, &ep->lin[which], dt, (int)s->cfg.phi_order, &s->disc);
+        st = vpms_em_discretize_ws(&f->model, &ep->lin[which], dt, (int)s->cfg.phi_order, &s->disc,
+                                   &s->scr.disc);
     }
     if (st == VPMS_OK) {
         st = vpms_em_ud_model(&s->disc, &um);
@@ -80,15 +83,79 @@ static vpms_status_t time_update(struct vpms_sys *s, int which)
 }
 
 /*
- * Decorrelate z into scalars, update one by one (innovation z_i - h_i dx), gate
- * each scalar on its NIS. A failed gate restores U-D and rejects the whole vector.
+ * The gate of the decorrelated scalars before any of them is applied, so a
+ * gated vector never touches U-D (no restore copy). Processed in sequence,
+ * scalar i sees the innovation e_i and variance alpha_i of S = L diag(alpha)
+ * L^T, e = L^-1 nu, where S = Hc P Hc^T + diag(r) with P = U D U^T (read only)
+ * and nu the prior innovations. Hc's rows are sparse (a few states each):
+ * G = Hc U costs (nonzero columns) n multiply-adds per row. Returns the index
+ * of the first scalar over the gate (or not a number), 3 if none; e, nis
+ * receive the values up to it.
+ */
+static int pre_gate(const vpms_ud_t *f, const double *hc, const double r[3], const double nu[3],
+                    double gate, double e[3], double nis[3])
+{
+    const size_t n = f->n;
+    uint8_t nz[N_MAX]; /* columns where a row of Hc is nonzero, ascending */
+    size_t nnz = 0;
+    for (size_t j = 0; j < n; ++j) {
+        if (hc[j] != 0.0 || hc[n + j] != 0.0 || hc[2u * n + j] != 0.0) {
+            nz[nnz++] = (uint8_t)j;
+        }
+    }
+    double s00 = r[0], s01 = 0.0, s02 = 0.0, s11 = r[1], s12 = 0.0, s22 = r[2];
+    size_t q = 0; /* nz[0 .. q) < k */
+    for (size_t k = (nnz > 0u) ? nz[0] : n; k < n; ++k) {
+        double g0 = hc[k], g1 = hc[n + k], g2 = hc[2u * n + k]; /* U(k, k) = 1 */
+        while (q < nnz && nz[q] < k) {
+            ++q;
+        }
+        const double *uk = &f->ud[VPMS_UD_IDX(0, k)];
+        for (size_t t = 0; t < q; ++t) {
+            const size_t i = nz[t];
+            g0 += uk[i] * hc[i];
+            g1 += uk[i] * hc[n + i];
+            g2 += uk[i] * hc[2u * n + i];
+        }
+        const double d = uk[k];
+        const double d0 = d * g0, d1 = d * g1, d2 = d * g2;
+        s00 += d0 * g0;
+        s01 += d0 * g1;
+        s02 += d0 * g2;
+        s11 += d1 * g1;
+        s12 += d1 * g2;
+        s22 += d2 * g2;
+    }
+    const double a0 = s00;
+    const double l10 = s01 / a0, l20 = s02 / a0;
+    const double a1 = s11 - l10 * s01;
+    const double c21 = s12 - l20 * s01;
+    const double l21 = c21 / a1;
+    const double a2 = s22 - l20 * s02 - l21 * c21;
+    const double alpha[3] = {a0, a1, a2};
+    e[0] = nu[0];
+    e[1] = nu[1] - l10 * e[0];
+    e[2] = nu[2] - l20 * e[0] - l21 * e[1];
+    for (int i = 0; i < 3; ++i) {
+        nis[i] = e[i] * e[i] / alpha[i];
+        if (!(alpha[i] > 0.0 && nis[i] <= gate)) {
+            return i;
+        }
+    }
+    return 3;
+}
+
+/*
+ * Decorrelate z into scalars, gate each scalar on its NIS (pre_gate: a failed
+ * gate rejects the whole vector, U-D untouched), then update one by one
+ * (innovation z_i - h_i dx). Working arrays in s->scr.meas.
  */
 vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3][N_MAX],
                           double l1[3][3], double dx[N_MAX], int *gated)
 {
     const size_t n = f->n;
-    double hc[3 * N_MAX], r[3], k[N_MAX], dx_try[N_MAX];
-    double rc[9];
+    double *hc = s->scr.meas.hc, *k = s->scr.meas.k, *dx_try = s->scr.meas.dx_try;
+    double r[3], rc[9], nu[3], e[3], nis[3];
     for (int i = 0; i < 3; ++i) {
         memcpy(&hc[(size_t)i * n], h[i], n * sizeof(double));
         for (int j = 0; j < 3; ++j) {
@@ -99,20 +166,45 @@ vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3
     if (st != VPMS_OK) {
         return st;
     }
-    memcpy(s->ud_snapshot, f->ud.ud, VPMS_UD_PACKED_LEN(n) * sizeof(double));
-    memcpy(dx_try, dx, n * sizeof(double));
     *gated = 0;
     for (int i = 0; i < 3; ++i) {
         const double *hi = &hc[(size_t)i * n];
         double innov = z[i];
         for (size_t j = 0; j < n; ++j) {
-            innov -= hi[j] * dx_try[j];
+            innov -= hi[j] * dx[j];
+        }
+        if (!isfinite(innov) || !(r[i] > 0.0)) {
+            return isfinite(innov) ? VPMS_E_RANGE : VPMS_E_NONFINITE; /* as the update would */
+        }
+        nu[i] = innov;
+    }
+    const int bad = pre_gate(&f->ud, hc, r, nu, s->cfg.gate_nis, e, nis);
+    if (bad < 3) {
+        for (int i = 0; i < bad; ++i) { /* the scalars before it, as if applied */
+            f->innov[i] = e[i];
+            f->nis[i] = nis[i];
+        }
+        *gated = 1;
+        return VPMS_OK;
+    }
+    memcpy(dx_try, dx, n * sizeof(double));
+    for (int i = 0; i < 3; ++i) {
+        const double *hi = &hc[(size_t)i * n];
+        double innov = nu[0];
+        if (i > 0) {
+            innov = z[i];
+            for (size_t j = 0; j < n; ++j) {
+                innov -= hi[j] * dx_try[j];
+            }
         }
         vpms_ud_scalar_t res;
         st = vpms_ud_update_scalar(&f->ud, hi, r[i], innov, k, &res, s->work, WORK_LEN);
-        if (st != VPMS_OK || res.nis > s->cfg.gate_nis) {
-            memcpy(f->ud.ud, s->ud_snapshot, VPMS_UD_PACKED_LEN(n) * sizeof(double));
-            *gated = (st == VPMS_OK);
+        if (st != VPMS_OK) {
+            /* only a later scalar's innovation can fail here (the inputs were
+             * checked): U-D holds the earlier scalars, so stop this filter */
+            if (i > 0) {
+                f->bad = 1;
+            }
             return st;
         }
         f->innov[i] = innov; /* whitened: metres when L1 is isotropic */

@@ -76,25 +76,27 @@ vpms_status_t (vpms_init)(vpms_t *sys, const vpms_config_t *cfg, const vpms_nav_
     /* What the parts check themselves (e.g. the gravity model's domain for an
      * initial position), tried on scratch copies first: a failure must leave
      * the caller's object untouched (a running system stays running). */
-    {
-        vpms_mech_t m_try;
-        vpms_em_model_t em_try;
-        vpms_hp2_t hp_try;
-        for (int i = 0; i < VPMS_N_IMU; ++i) {
-            const vpms_nav_init_t *in = (i == VPMS_IMU1) ? init1 : init2;
-            if (i == VPMS_IMU1 && !cfg->use_imu1) {
-                continue;
-            }
-            vpms_status_t st = vpms_mech_init(&m_try, &mc, in->r_ecef_m, in->u_ecef_mps,
-                                              CM3(in->a_body_to_ecef));
-            if (st == VPMS_OK) {
-                st = vpms_em_model_init(&em_try, (i == VPMS_IMU1) ? VPMS_EM_IMU1 : VPMS_EM_IMU2,
-                                        &cfg->imu[i], &cfg->ds, &cfg->ns, &cfg->init[i]);
-            }
-            if (st != VPMS_OK) {
-                return st;
-            }
+    for (int i = 0; i < VPMS_N_IMU; ++i) {
+        const vpms_nav_init_t *in = (i == VPMS_IMU1) ? init1 : init2;
+        if (i == VPMS_IMU1 && !cfg->use_imu1) {
+            continue;
         }
+        vpms_status_t st;
+        { /* one copy at a time: the scopes share their stack */
+            vpms_mech_t m_try;
+            st = vpms_mech_init(&m_try, &mc, in->r_ecef_m, in->u_ecef_mps, CM3(in->a_body_to_ecef));
+        }
+        if (st == VPMS_OK) {
+            vpms_em_model_t em_try;
+            st = vpms_em_model_init(&em_try, (i == VPMS_IMU1) ? VPMS_EM_IMU1 : VPMS_EM_IMU2,
+                                    &cfg->imu[i], &cfg->ds, &cfg->ns, &cfg->init[i]);
+        }
+        if (st != VPMS_OK) {
+            return st;
+        }
+    }
+    {
+        vpms_hp2_t hp_try;
         vpms_status_t st = vpms_hp2_init(&hp_try, cfg->hp_corner_hz, (double)cfg->imu_rate_hz);
         if (st != VPMS_OK) {
             return st;

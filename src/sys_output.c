@@ -13,7 +13,7 @@
  * P_block = sum_k D_k u_k u_k^T with u_k = (U(idx_a, k))_a, U_kk = 1 and
  * U(i, k) = 0 for k < i. idx ascending, so the nonzero part of u_k is a
  * prefix. Cost below n m (m + 1) / 2 multiply-adds, m <= COV_BLK. */
-#define COV_BLK 15
+#define COV_BLK SYS_COV_BLK
 static void cov_block(const vpms_ud_t *f, const int *idx, int m, double out[COV_BLK][COV_BLK])
 {
     memset(out, 0, sizeof(double) * COV_BLK * COV_BLK);
@@ -70,8 +70,8 @@ static int base_of(const struct vpms_sys *s, const vpms_mech_t *m1, const vpms_n
 static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *t)
 {
     sys_epoch_t *ep = &s->ep;
-    double p[VPMS_N_IMU][COV_BLK][COV_BLK];
-    memset(p, 0, sizeof p);
+    double (*p)[COV_BLK][COV_BLK] = s->scr.ocov.p; /* the arrays: off the stack */
+    memset(p, 0, sizeof s->scr.ocov.p);
     for (int w = 0; w < VPMS_N_IMU; ++w) {
         if (w == VPMS_IMU1 && !s->cfg.use_imu1) {
             continue;
@@ -102,9 +102,9 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
     vpms_v3_sub(t->u, b->u, dvel);
     vpms_m3_skew(dpos, kd);
     vpms_m3_skew(dvel, kv);
-    double j1[6][9], j2[6][9];
-    memset(j1, 0, sizeof j1);
-    memset(j2, 0, sizeof j2);
+    double (*j1)[9] = s->scr.ocov.j1, (*j2)[9] = s->scr.ocov.j2;
+    memset(j1, 0, sizeof s->scr.ocov.j1);
+    memset(j2, 0, sizeof s->scr.ocov.j2);
     for (int r = 0; r < 3; ++r) {
         j2[r][6 + r] = 1.0;
         j2[3 + r][3 + r] = 1.0;
@@ -115,7 +115,7 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
             j1[3 + r][c] = -kv[r][c];
         }
     }
-    double cov_e[6][6], jp1[6][9], jp2[6][9];
+    double (*cov_e)[6] = s->scr.ocov.cov_e, (*jp1)[9] = s->scr.ocov.jp1, (*jp2)[9] = s->scr.ocov.jp2;
     for (int a = 0; a < 6; ++a) {
         for (int j = 0; j < 9; ++j) {
             double s1 = 0.0, s2 = 0.0;
@@ -167,10 +167,11 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
             continue;
         }
         const vpms_mech_t *m = &ep->mech[w];
-        double fe[3], kf[3][3], jj[3][COV_BLK], jb[3][COV_BLK];
+        double fe[3], kf[3][3];
+        double (*jj)[COV_BLK] = s->scr.ocov.jj, (*jb)[COV_BLK] = s->scr.ocov.jb;
         vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, fe);
         vpms_m3_skew(fe, kf);
-        memset(jj, 0, sizeof jj);
+        memset(jj, 0, sizeof s->scr.ocov.jj);
         for (int r = 0; r < 3; ++r) { /* columns: theta, (dU, dR: 0), Markov, systematic */
             for (int c = 0; c < 3; ++c) {
                 jj[r][c] = kf[r][c];
@@ -197,10 +198,10 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
     }
 }
 
-static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_t *rep)
+static void fill_report(struct vpms_sys *s, int which, vpms_filter_report_t *rep)
 {
     const filt_t *f = &s->filt[which];
-    double d[N_MAX];
+    double *d = s->scr.ocov.d; /* off the stack */
     memset(rep, 0, sizeof *rep);
     if (which == VPMS_IMU1 && !s->cfg.use_imu1) {
         return;

@@ -322,6 +322,26 @@ typedef struct {
 vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *lin,
                                  double t_s, int order, vpms_em_disc_t *out);
 
+/** The series' blocks of the discretisation: rows of a over (a, coupling Markov). */
+typedef struct {
+    double a[VPMS_EM_NA][VPMS_EM_NA + VPMS_EM_NMC];
+    double m[VPMS_EM_NMC];
+} vpms_em_psi_t;
+
+/** Scratch of vpms_em_discretize_ws (2.3 kB: off the stack of a small target). */
+typedef struct {
+    vpms_em_psi_t psi, tmp;
+} vpms_em_disc_work_t;
+
+/**
+ * @brief vpms_em_discretize with the caller's scratch work (nothing lives in
+ *        it between calls); bit-identical results.
+ * @return as vpms_em_discretize; VPMS_E_NULL also for work.
+ */
+vpms_status_t vpms_em_discretize_ws(const vpms_em_model_t *m, const vpms_em_lin_t *lin,
+                                    double t_s, int order, vpms_em_disc_t *out,
+                                    vpms_em_disc_work_t *work);
+
 /**
  * @brief Point a UD model at the arrays of d (no copy: d must outlive um).
  *        nx = 9, nm, nb, q = 6, nmc = 6, nbc = 21.

@@ -385,12 +385,12 @@ typedef struct {
 /* ---- the system ----------------------------------------------------------- */
 
 /** Bytes vpms_t reserves for the private system state: the filters, the
- *  mechanisations, the epoch hand-off and scratch and the fault-handling state (~48 KiB) plus the sample
+ *  mechanisations, the epoch hand-off and scratch and the fault-handling state (~46 KiB) plus the sample
  *  queues (272 B per slot) and IMU1's attitude history (72 B per tick,
  *  VPMS_ATT_HIST).
  *  src/sys_init.c checks at compile time that the private state fits and that the
  *  reserve is not more than 4 KiB too large. */
-#define VPMS_SYSTEM_BYTES_OF(qlen, hist) (50176u + 272u * (unsigned)(qlen) + 72u * (unsigned)(hist))
+#define VPMS_SYSTEM_BYTES_OF(qlen, hist) (48128u + 272u * (unsigned)(qlen) + 72u * (unsigned)(hist))
 #define VPMS_SYSTEM_BYTES VPMS_SYSTEM_BYTES_OF(VPMS_QUEUE_LEN, VPMS_ATT_HIST)
 
 /** Opaque, caller-allocated system state (FreeRTOS StaticTask_t style). */
