@@ -194,7 +194,6 @@ vpms_status_t vpms_em_model_init(vpms_em_model_t *m, vpms_em_kind_t kind,
                                  const vpms_imu_spec_t *imu, const vpms_ds_spec_t *ds,
                                  const vpms_ns_spec_t *ns, const vpms_init_sigma_t *init)
 {
-    vpms_em_model_t r;
     em_layout_t l;
     int is2;
     if (m == NULL || imu == NULL || ns == NULL || init == NULL) {
@@ -236,61 +235,61 @@ vpms_status_t vpms_em_model_init(vpms_em_model_t *m, vpms_em_kind_t kind,
         }
     }
 
-    r.kind = kind;
-    r.n = is2 ? VPMS_X2_N : VPMS_X1_N;
-    r.nm = is2 ? VPMS_EM2_NM : VPMS_EM1_NM;
-    r.nb = is2 ? VPMS_EM2_NB : VPMS_EM1_NB;
-    r.q = is2 ? VPMS_EM2_Q : VPMS_EM1_Q;
+    /* every check is done: written in place (no copy on the stack) */
+    m->kind = kind;
+    m->n = is2 ? VPMS_X2_N : VPMS_X1_N;
+    m->nm = is2 ? VPMS_EM2_NM : VPMS_EM1_NM;
+    m->nb = is2 ? VPMS_EM2_NB : VPMS_EM1_NB;
+    m->q = is2 ? VPMS_EM2_Q : VPMS_EM1_Q;
     for (int k = 0; k < 3; ++k) {
-        r.mu[k] = 1.0 / imu->gyro_markov_tau_s;
-        r.mu[3 + k] = 1.0 / imu->acc_markov_tau_s;
-        r.mu[6 + k] = is2 ? 1.0 / ds->markov_tau_s : 0.0;
-        r.markov_gain[k] = imu->gyro_markov_sigma_rad_s * sqrt(2.0 * r.mu[k]);
-        r.markov_gain[3 + k] = imu->acc_markov_sigma_mps2 * sqrt(2.0 * r.mu[3 + k]);
-        r.markov_gain[6 + k] = is2 ? ds->markov_sigma_m * sqrt(2.0 * r.mu[6 + k]) : 0.0;
+        m->mu[k] = 1.0 / imu->gyro_markov_tau_s;
+        m->mu[3 + k] = 1.0 / imu->acc_markov_tau_s;
+        m->mu[6 + k] = is2 ? 1.0 / ds->markov_tau_s : 0.0;
+        m->markov_gain[k] = imu->gyro_markov_sigma_rad_s * sqrt(2.0 * m->mu[k]);
+        m->markov_gain[3 + k] = imu->acc_markov_sigma_mps2 * sqrt(2.0 * m->mu[3 + k]);
+        m->markov_gain[6 + k] = is2 ? ds->markov_sigma_m * sqrt(2.0 * m->mu[6 + k]) : 0.0;
     }
     for (int k = 0; k < VPMS_EM_Q_MAX; ++k) {
-        r.q_cont[k] = k < r.q ? 1.0 : 0.0;
+        m->q_cont[k] = k < m->q ? 1.0 : 0.0;
     }
     for (int k = 0; k < 3; ++k) {
-        r.q_cont[VPMS_EM_W_GYRO + k] = imu->gyro_arw_rad_s_rthz * imu->gyro_arw_rad_s_rthz;
-        r.q_cont[VPMS_EM_W_ACC + k] = imu->acc_vrw_mps2_rthz * imu->acc_vrw_mps2_rthz;
+        m->q_cont[VPMS_EM_W_GYRO + k] = imu->gyro_arw_rad_s_rthz * imu->gyro_arw_rad_s_rthz;
+        m->q_cont[VPMS_EM_W_ACC + k] = imu->acc_vrw_mps2_rthz * imu->acc_vrw_mps2_rthz;
     }
 
     l = kind_layout(kind);
     for (int k = 0; k < VPMS_EM_N_MAX; ++k) {
-        r.p0[k] = 0.0;
+        m->p0[k] = 0.0;
     }
     for (int k = 0; k < 3; ++k) {
         const double gs = imu->gyro_scale_sigma, as = imu->acc_scale_sigma;
-        r.p0[VPMS_EM_THETA + k] = init->theta_sigma_rad * init->theta_sigma_rad;
-        r.p0[VPMS_EM_DU + k] = init->du_sigma_mps * init->du_sigma_mps;
-        r.p0[VPMS_EM_DR + k] = init->dr_sigma_m * init->dr_sigma_m;
-        r.p0[l.gyro_stoc + k] = imu->gyro_markov_sigma_rad_s * imu->gyro_markov_sigma_rad_s;
-        r.p0[l.acc_stoc + k] = imu->acc_markov_sigma_mps2 * imu->acc_markov_sigma_mps2;
-        r.p0[l.coupling + C_GYRO_SYS + k] = imu->gyro_bias_sigma_rad_s * imu->gyro_bias_sigma_rad_s;
-        r.p0[l.coupling + C_ACC_SYS + k] = imu->acc_bias_sigma_mps2 * imu->acc_bias_sigma_mps2;
-        r.p0[l.coupling + C_GYRO_SCALE + k] = gs * gs;
-        r.p0[l.coupling + C_ACC_SCALE + k] = as * as;
-        r.p0[l.coupling + C_ACC_MIS + k] = imu->acc_mis_sigma_rad * imu->acc_mis_sigma_rad;
+        m->p0[VPMS_EM_THETA + k] = init->theta_sigma_rad * init->theta_sigma_rad;
+        m->p0[VPMS_EM_DU + k] = init->du_sigma_mps * init->du_sigma_mps;
+        m->p0[VPMS_EM_DR + k] = init->dr_sigma_m * init->dr_sigma_m;
+        m->p0[l.gyro_stoc + k] = imu->gyro_markov_sigma_rad_s * imu->gyro_markov_sigma_rad_s;
+        m->p0[l.acc_stoc + k] = imu->acc_markov_sigma_mps2 * imu->acc_markov_sigma_mps2;
+        m->p0[l.coupling + C_GYRO_SYS + k] = imu->gyro_bias_sigma_rad_s * imu->gyro_bias_sigma_rad_s;
+        m->p0[l.coupling + C_ACC_SYS + k] = imu->acc_bias_sigma_mps2 * imu->acc_bias_sigma_mps2;
+        m->p0[l.coupling + C_GYRO_SCALE + k] = gs * gs;
+        m->p0[l.coupling + C_ACC_SCALE + k] = as * as;
+        m->p0[l.coupling + C_ACC_MIS + k] = imu->acc_mis_sigma_rad * imu->acc_mis_sigma_rad;
         if (is2) {
-            r.p0[l.ds_stoc + k] = ds->markov_sigma_m * ds->markov_sigma_m;
-            r.p0[l.ds_sys + k] = ds->bias_sigma_m * ds->bias_sigma_m;
-            r.p0[l.ds_scale + k] = ds->scale_sigma * ds->scale_sigma;
+            m->p0[l.ds_stoc + k] = ds->markov_sigma_m * ds->markov_sigma_m;
+            m->p0[l.ds_sys + k] = ds->bias_sigma_m * ds->bias_sigma_m;
+            m->p0[l.ds_scale + k] = ds->scale_sigma * ds->scale_sigma;
         } else {
-            r.p0[l.is + k] = ns->lever_sigma_m * ns->lever_sigma_m;
+            m->p0[l.is + k] = ns->lever_sigma_m * ns->lever_sigma_m;
         }
     }
     for (int k = 0; k < 6; ++k) {
-        r.p0[l.coupling + C_GYRO_MIS + k] = imu->gyro_mis_sigma_rad * imu->gyro_mis_sigma_rad;
+        m->p0[l.coupling + C_GYRO_MIS + k] = imu->gyro_mis_sigma_rad * imu->gyro_mis_sigma_rad;
         if (is2) {
-            r.p0[l.ds_mis + k] = ds->mis_sigma_rad * ds->mis_sigma_rad;
+            m->p0[l.ds_mis + k] = ds->mis_sigma_rad * ds->mis_sigma_rad;
         }
     }
-    r.meas_var_m2 = is2 ? ds->white_sigma_m * ds->white_sigma_m
+    m->meas_var_m2 = is2 ? ds->white_sigma_m * ds->white_sigma_m
                         : ns->virtual_sigma_m * ns->virtual_sigma_m;
-    r.ns_var_m2 = ns->position_sigma_m * ns->position_sigma_m;
-    *m = r;
+    m->ns_var_m2 = ns->position_sigma_m * ns->position_sigma_m;
     return VPMS_OK;
 }
 
