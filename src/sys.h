@@ -122,12 +122,11 @@ typedef union {
         double k[N_MAX];           /* ... the gain of one scalar */
         double dx_try[N_MAX];      /* ... dx under the accepted scalars */
     } meas;
-    struct { /* the outputs' covariance and the reports (sys_output.c) */
+    struct { /* the outputs' covariance (sys_output.c) */
         double p[VPMS_N_IMU][SYS_COV_BLK][SYS_COV_BLK];
         double j1[6][9], j2[6][9], jp1[6][9], jp2[6][9];
         double cov_e[6][6];
         double jj[3][SYS_COV_BLK], jb[3][SYS_COV_BLK];
-        double d[N_MAX];           /* fill_report: the diagonal of P */
     } ocov;
     vpms_em_disc_work_t disc;      /* the time update's discretisation */
 } sys_scratch_t;

@@ -198,15 +198,27 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
     }
 }
 
-static void fill_report(struct vpms_sys *s, int which, vpms_filter_report_t *rep)
+/* P(i, i) = D(i) + sum_{j > i} U(i, j)^2 D(j), in vpms_ud_cov_diag's order
+ * (bit-identical): the report needs 18 of the diagonal's n entries. */
+static double ud_var(const vpms_ud_t *f, int i)
+{
+    const double *ud = f->ud;
+    const size_t ii = (size_t)i;
+    double v = ud[VPMS_UD_IDX(ii, ii)];
+    for (size_t j = ii + 1u; j < f->n; ++j) {
+        const double u = ud[VPMS_UD_IDX(ii, j)];
+        v += u * u * ud[VPMS_UD_IDX(j, j)];
+    }
+    return v;
+}
+
+static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_t *rep)
 {
     const filt_t *f = &s->filt[which];
-    double *d = s->scr.ocov.d; /* off the stack */
     memset(rep, 0, sizeof *rep);
     if (which == VPMS_IMU1 && !s->cfg.use_imu1) {
         return;
     }
-    (void)vpms_ud_cov_diag(&f->ud, d);
     const int i1 = (which == VPMS_IMU1);
     const int gs = i1 ? VPMS_EM1_GYRO_SYS : VPMS_EM2_GYRO_SYS;
     const int as = i1 ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
@@ -234,12 +246,12 @@ static void fill_report(struct vpms_sys *s, int which, vpms_filter_report_t *rep
             rep->acc_scale[k] = f->est.acc_dk[k][k];
             rep->extra_sys_m[k] = i1 ? f->est.is_sys_m[k] : f->est.ds_sys_m[k];
         }
-        rep->gyro_sys_sigma[k] = sqrt(d[gs + k]);
-        rep->acc_sys_sigma[k] = sqrt(d[as + k]);
-        rep->extra_sys_sigma[k] = sqrt(d[xs + k]);
-        rep->theta_sigma_rad[k] = sqrt(d[VPMS_EM_THETA + k]);
-        rep->vel_sigma_mps[k] = sqrt(d[VPMS_EM_DU + k]);
-        rep->pos_sigma_m[k] = sqrt(d[VPMS_EM_DR + k]);
+        rep->gyro_sys_sigma[k] = sqrt(ud_var(&f->ud, gs + k));
+        rep->acc_sys_sigma[k] = sqrt(ud_var(&f->ud, as + k));
+        rep->extra_sys_sigma[k] = sqrt(ud_var(&f->ud, xs + k));
+        rep->theta_sigma_rad[k] = sqrt(ud_var(&f->ud, VPMS_EM_THETA + k));
+        rep->vel_sigma_mps[k] = sqrt(ud_var(&f->ud, VPMS_EM_DU + k));
+        rep->pos_sigma_m[k] = sqrt(ud_var(&f->ud, VPMS_EM_DR + k));
         rep->innovation_m[k] = f->innov[k];
         rep->ins_pos_err_m[k] = open ? f->nav_dx[VPMS_EM_DR + k] : f->last_dr[k];
         rep->nis[k] = f->nis[k];

@@ -2,6 +2,7 @@
 #include "vpms/ud.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 /* ---- argument checks ------------------------------------------------------ */
@@ -818,22 +819,36 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
     double *ud = flt->ud;
     double alpha = r;
     double inv_alpha = 1.0 / r;
+    /* f = U^T h over h's nonzeros only (a measurement row touches a few
+     * states): a zero term adds +-0 to a sum that starts at +0, which changes
+     * nothing, so the sums below are those of the dense loop, bit for bit
+     * (each partial sum takes its indices in the same ascending order). */
+    uint8_t nz[VPMS_UD_MAX_N];
+    size_t nnz = 0, nq = 0; /* nz[0 .. nq): below the current column */
+    for (size_t i = 0; i < n; ++i) {
+        if (h[i] != 0.0) {
+            nz[nnz++] = (uint8_t)i;
+        }
+    }
     size_t j = 0;
     for (; j + 2u <= n; j += 2u) {
         double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
         double *restrict c1 = &ud[VPMS_UD_IDX(0u, j + 1u)];
-        double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0;
-        size_t i = 0;
-        for (; i + 2u <= j; i += 2u) { /* pairs: packed on the host */
-            a0 += h[i] * c0[i];
-            a1 += h[i + 1u] * c0[i + 1u];
-            b0 += h[i] * c1[i];
-            b1 += h[i + 1u] * c1[i + 1u];
+        double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0; /* even, odd i (the dense pairs) */
+        while (nq < nnz && nz[nq] < j) {
+            ++nq;
         }
-        if (i < j) {
-            a0 += h[i] * c0[i];
-            b0 += h[i] * c1[i];
+        for (size_t t = 0; t < nq; ++t) {
+            const size_t i = nz[t];
+            if (i & 1u) {
+                a1 += h[i] * c0[i];
+                b1 += h[i] * c1[i];
+            } else {
+                a0 += h[i] * c0[i];
+                b0 += h[i] * c1[i];
+            }
         }
+        size_t i;
         const double f0 = h[j] + (a0 + a1);
         const double f1 = h[j + 1u] + ((b0 + b1) + h[j] * c1[j]);
         const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
@@ -868,7 +883,18 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
     }
     if (j < n) { /* odd n: the last column alone */
         double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
-        const double f0 = h[j] + dot(h, c0, j);
+        /* dot(h, c0, j) over the nonzeros: i into partial sum i % 4, the
+         * tail past the last group of four into the first */
+        double s4[4] = {0.0, 0.0, 0.0, 0.0};
+        const size_t tail = j & ~(size_t)3u;
+        while (nq < nnz && nz[nq] < j) {
+            ++nq;
+        }
+        for (size_t t = 0; t < nq; ++t) {
+            const size_t i = nz[t];
+            s4[i < tail ? (i & 3u) : 0u] += h[i] * c0[i];
+        }
+        const double f0 = h[j] + ((s4[0] + s4[1]) + (s4[2] + s4[3]));
         const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
         size_t i = 0;
         for (; i + 2u <= j; i += 2u) {
