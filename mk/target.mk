@@ -95,7 +95,7 @@ $(UDB_ELF): $(UDB_OBJS) $(TGT)/udb/eigen_block_m7.o $(TGT)/fw/startup.o $(TGT)/f
 target-build: $(FW_ELF) $(FW_SPLIT_ELF) $(FW_BAD_ELF) $(UDB_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)
 
 target-test: target-build
-	@sh tools/target/target-test.sh $(BUILD)
+	@STACK_MAX=$(STACK_MAX) sh tools/target/target-test.sh $(BUILD)
 
 # Static stack: the core again with -fstack-usage -fcallgraph-info=su (same
 # code as the library; the flags only write .su/.ci files), chains summed.
@@ -103,8 +103,11 @@ XSU_OBJS := $(CORE_SRCS:src/%.c=$(XBUILD)/su/%.o)
 $(XBUILD)/su/%.o: src/%.c $(HDRS)
 	@mkdir -p $(@D)
 	$(XCC) $(CORE_WARN) $(XFLAGS) $(CPPFLAGS) -fstack-usage -fcallgraph-info=su -c $< -o $@
-# STACK_MAX=BYTES makes it a check (fails above); unset it only reports.
-STACK_MAX ?=
+# The static chains of vpms_step, vpms_run_tick(_split), vpms_epoch and
+# vpms_init must stay within STACK_MAX bytes (default 2048: issue 11's target;
+# make cross STACK_MAX= only reports); target-test holds the painted
+# high-water of the firmware to the same limit.
+STACK_MAX ?= 2048
 target-stack: $(XSU_OBJS)
 	@$(PYTHON) tools/target/stack-chain.py $(if $(STACK_MAX),--max $(STACK_MAX)) \
 	  vpms_step,vpms_run_tick,vpms_run_tick_split,vpms_epoch,vpms_init $(XSU_OBJS:%.o=%.ci) > $(XBUILD)/stack-chain.txt; \

@@ -93,13 +93,16 @@ static vpms_status_t time_update(struct vpms_sys *s, int which)
  * receive the values up to it.
  */
 static int pre_gate(const vpms_ud_t *f, const double *hc, const double r[3], const double nu[3],
-                    double gate, double e[3], double nis[3])
+                    double gate, double hz[N_MAX][3], double e[3], double nis[3])
 {
     const size_t n = f->n;
     uint8_t nz[N_MAX]; /* columns where a row of Hc is nonzero, ascending */
     size_t nnz = 0;
     for (size_t j = 0; j < n; ++j) {
         if (hc[j] != 0.0 || hc[n + j] != 0.0 || hc[2u * n + j] != 0.0) {
+            hz[nnz][0] = hc[j]; /* those columns, contiguous */
+            hz[nnz][1] = hc[n + j];
+            hz[nnz][2] = hc[2u * n + j];
             nz[nnz++] = (uint8_t)j;
         }
     }
@@ -112,10 +115,10 @@ static int pre_gate(const vpms_ud_t *f, const double *hc, const double r[3], con
         }
         const double *uk = &f->ud[VPMS_UD_IDX(0, k)];
         for (size_t t = 0; t < q; ++t) {
-            const size_t i = nz[t];
-            g0 += uk[i] * hc[i];
-            g1 += uk[i] * hc[n + i];
-            g2 += uk[i] * hc[2u * n + i];
+            const double u = uk[nz[t]];
+            g0 += u * hz[t][0];
+            g1 += u * hz[t][1];
+            g2 += u * hz[t][2];
         }
         const double d = uk[k];
         const double d0 = d * g0, d1 = d * g1, d2 = d * g2;
@@ -178,7 +181,7 @@ vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3
         }
         nu[i] = innov;
     }
-    const int bad = pre_gate(&f->ud, hc, r, nu, s->cfg.gate_nis, e, nis);
+    const int bad = pre_gate(&f->ud, hc, r, nu, s->cfg.gate_nis, s->scr.meas.hz, e, nis);
     if (bad < 3) {
         for (int i = 0; i < bad; ++i) { /* the scalars before it, as if applied */
             f->innov[i] = e[i];

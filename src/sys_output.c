@@ -202,12 +202,13 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
  * (bit-identical): the report needs 18 of the diagonal's n entries. */
 static double ud_var(const vpms_ud_t *f, int i)
 {
-    const double *ud = f->ud;
     const size_t ii = (size_t)i;
-    double v = ud[VPMS_UD_IDX(ii, ii)];
+    double v = f->ud[VPMS_UD_IDX(ii, ii)];
+    const double *col = &f->ud[VPMS_UD_IDX(0u, ii + 1u)]; /* column j: U(., j), D(j) */
     for (size_t j = ii + 1u; j < f->n; ++j) {
-        const double u = ud[VPMS_UD_IDX(ii, j)];
-        v += u * u * ud[VPMS_UD_IDX(j, j)];
+        const double u = col[ii];
+        v += u * u * col[j];
+        col += j + 1u;
     }
     return v;
 }

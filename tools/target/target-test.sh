@@ -4,7 +4,8 @@
 #      the host reproduces the recorded run (digest of every output byte);
 #   2. the firmware under qemu-system-arm -M mps2-an500: same digest, bit for
 #      bit, exit code 0 through semihosting, a painted-stack high-water mark
-#      inside the stack;
+#      of at most STACK_MAX bytes (default 2048: the whole firmware, init
+#      included, vpms_step's epoch inside the tick);
 #   3. the split-scheduling firmware (SysTick interrupt + filter task) at
 #      three fixed instruction rates: bit-identical at two, overload counted
 #      at the third; negative control: a wrong expected digest exits 1;
@@ -14,6 +15,7 @@
 # Skips (loudly, not a failure) only when qemu-system-arm cannot be had.
 set -u
 B=${1:-build}; T=$B/target; D=$(dirname "$0")
+STACK_MAX=${STACK_MAX:-2048}
 pass=0; fail=0; skip=0
 ok() { echo "target-test: ok   $1"; pass=$((pass + 1)); }
 ko() { echo "target-test: FAIL $1"; fail=$((fail + 1)); }
@@ -37,8 +39,8 @@ else
     sed 's/^/    /' "$T/qemu.log"
     hw=$(sed -n 's/.*stack_high_water \([0-9]*\) of \([0-9]*\).*/\1 \2/p' "$T/qemu.log")
     if [ "$rc" -eq 0 ] && grep -q '^vpms-fw: PASS' "$T/qemu.log" && [ -n "$hw" ] &&
-       awk -v a="${hw% *}" -v b="${hw#* }" 'BEGIN { exit !(a > 0 && a < b) }'; then
-        ok "mps2-an500: outputs bit-identical to the host, exit 0, stack ${hw% *} B of ${hw#* }"
+       awk -v a="${hw% *}" -v b="${hw#* }" -v m="$STACK_MAX" 'BEGIN { exit !(a > 0 && a < b && a <= m) }'; then
+        ok "mps2-an500: outputs bit-identical to the host, exit 0, stack ${hw% *} B (limit $STACK_MAX) of ${hw#* }"
     else
         ko "mps2-an500 (exit $rc)"
     fi
