@@ -121,7 +121,7 @@ typedef union {
         double hc[3 * N_MAX];      /* sys_measure: whitened rows, length n each */
         double k[N_MAX];           /* ... the gain of one scalar */
         double dx_try[N_MAX];      /* ... dx under the accepted scalars */
-        double hz[N_MAX][3];       /* ... the gate: Hc's nonzero columns */
+        double hz[N_MAX][3];       /* ... the gate's work (vpms_ud_seq_innov) */
     } meas;
     struct { /* the outputs' covariance (sys_output.c) */
         double p[VPMS_N_IMU][SYS_COV_BLK][SYS_COV_BLK];

@@ -11,7 +11,6 @@
  * are handed back (sys_correct.c, sys_epoch_apply).
  */
 #include <math.h>
-#include <stdint.h>
 #include <string.h>
 
 #include "sys.h"
@@ -83,75 +82,10 @@ static vpms_status_t time_update(struct vpms_sys *s, int which)
 }
 
 /*
- * The gate of the decorrelated scalars before any of them is applied, so a
- * gated vector never touches U-D (no restore copy). Processed in sequence,
- * scalar i sees the innovation e_i and variance alpha_i of S = L diag(alpha)
- * L^T, e = L^-1 nu, where S = Hc P Hc^T + diag(r) with P = U D U^T (read only)
- * and nu the prior innovations. Hc's rows are sparse (a few states each):
- * G = Hc U costs (nonzero columns) n multiply-adds per row. Returns the index
- * of the first scalar over the gate (or not a number), 3 if none; e, nis
- * receive the values up to it.
- */
-static int pre_gate(const vpms_ud_t *f, const double *hc, const double r[3], const double nu[3],
-                    double gate, double hz[N_MAX][3], double e[3], double nis[3])
-{
-    const size_t n = f->n;
-    uint8_t nz[N_MAX]; /* columns where a row of Hc is nonzero, ascending */
-    size_t nnz = 0;
-    for (size_t j = 0; j < n; ++j) {
-        if (hc[j] != 0.0 || hc[n + j] != 0.0 || hc[2u * n + j] != 0.0) {
-            hz[nnz][0] = hc[j]; /* those columns, contiguous */
-            hz[nnz][1] = hc[n + j];
-            hz[nnz][2] = hc[2u * n + j];
-            nz[nnz++] = (uint8_t)j;
-        }
-    }
-    double s00 = r[0], s01 = 0.0, s02 = 0.0, s11 = r[1], s12 = 0.0, s22 = r[2];
-    size_t q = 0; /* nz[0 .. q) < k */
-    for (size_t k = (nnz > 0u) ? nz[0] : n; k < n; ++k) {
-        double g0 = hc[k], g1 = hc[n + k], g2 = hc[2u * n + k]; /* U(k, k) = 1 */
-        while (q < nnz && nz[q] < k) {
-            ++q;
-        }
-        const double *uk = &f->ud[VPMS_UD_IDX(0, k)];
-        for (size_t t = 0; t < q; ++t) {
-            const double u = uk[nz[t]];
-            g0 += u * hz[t][0];
-            g1 += u * hz[t][1];
-            g2 += u * hz[t][2];
-        }
-        const double d = uk[k];
-        const double d0 = d * g0, d1 = d * g1, d2 = d * g2;
-        s00 += d0 * g0;
-        s01 += d0 * g1;
-        s02 += d0 * g2;
-        s11 += d1 * g1;
-        s12 += d1 * g2;
-        s22 += d2 * g2;
-    }
-    const double a0 = s00;
-    const double l10 = s01 / a0, l20 = s02 / a0;
-    const double a1 = s11 - l10 * s01;
-    const double c21 = s12 - l20 * s01;
-    const double l21 = c21 / a1;
-    const double a2 = s22 - l20 * s02 - l21 * c21;
-    const double alpha[3] = {a0, a1, a2};
-    e[0] = nu[0];
-    e[1] = nu[1] - l10 * e[0];
-    e[2] = nu[2] - l20 * e[0] - l21 * e[1];
-    for (int i = 0; i < 3; ++i) {
-        nis[i] = e[i] * e[i] / alpha[i];
-        if (!(alpha[i] > 0.0 && nis[i] <= gate)) {
-            return i;
-        }
-    }
-    return 3;
-}
-
-/*
- * Decorrelate z into scalars, gate each scalar on its NIS (pre_gate: a failed
- * gate rejects the whole vector, U-D untouched), then update one by one
- * (innovation z_i - h_i dx). Working arrays in s->scr.meas.
+ * Decorrelate z into scalars, gate each scalar on its NIS as it will be in
+ * sequence (vpms_ud_seq_innov: a failed gate rejects the whole vector, U-D
+ * untouched), then update one by one (innovation z_i - h_i dx). Working
+ * arrays in s->scr.meas.
  */
 vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3][N_MAX],
                           double l1[3][3], double dx[N_MAX], int *gated)
@@ -181,7 +115,19 @@ vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3
         }
         nu[i] = innov;
     }
-    const int bad = pre_gate(&f->ud, hc, r, nu, s->cfg.gate_nis, s->scr.meas.hz, e, nis);
+    /* the gate of every scalar before any is applied: a gated vector never
+     * touches U-D (no restore copy of it) */
+    double alpha[3];
+    st = vpms_ud_seq_innov(&f->ud, 3, hc, r, nu, e, alpha, &s->scr.meas.hz[0][0],
+                           sizeof s->scr.meas.hz / sizeof(double));
+    if (st != VPMS_OK) {
+        return st;
+    }
+    int bad = 3;
+    for (int i = 0; i < 3 && bad == 3; ++i) {
+        nis[i] = e[i] * e[i] / alpha[i];
+        bad = (nis[i] <= s->cfg.gate_nis) ? 3 : i;
+    }
     if (bad < 3) {
         for (int i = 0; i < bad; ++i) { /* the scalars before it, as if applied */
             f->innov[i] = e[i];

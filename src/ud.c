@@ -940,6 +940,110 @@ vpms_status_t vpms_ud_update_scalar(vpms_ud_t *f, const double *h, double r, dou
     return VPMS_OK;
 }
 
+vpms_status_t vpms_ud_seq_innov(const vpms_ud_t *f, size_t m, const double *h, const double *r,
+                                const double *nu, double *e_out, double *alpha_out,
+                                double *work, size_t work_len)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (h == NULL || r == NULL || nu == NULL || e_out == NULL || alpha_out == NULL || work == NULL) {
+        return VPMS_E_NULL;
+    }
+    const size_t n = f->n;
+    if (m == 0u || m > (size_t)VPMS_UD_MAX_M || work_len < m * n) {
+        return VPMS_E_SIZE;
+    }
+    if (!all_finite(h, m * n) || !all_finite(r, m) || !all_finite(nu, m)) {
+        return VPMS_E_NONFINITE;
+    }
+    for (size_t a = 0; a < m; ++a) {
+        if (!(r[a] > 0.0)) {
+            return VPMS_E_RANGE;
+        }
+    }
+    /* the columns where a row is nonzero, their m entries contiguous in work */
+    uint8_t nz[VPMS_UD_MAX_N];
+    size_t nnz = 0;
+    for (size_t j = 0; j < n; ++j) {
+        int any = 0;
+        for (size_t a = 0; a < m; ++a) {
+            any |= (h[a * n + j] != 0.0);
+        }
+        if (any) {
+            for (size_t a = 0; a < m; ++a) {
+                work[nnz * m + a] = h[a * n + j];
+            }
+            nz[nnz++] = (uint8_t)j;
+        }
+    }
+    /* S = G D G^T + diag(r), G = H U: column k of G from the nonzero columns
+     * below k (U(k, k) = 1); columns left of the first nonzero one are 0 */
+    double sm[VPMS_UD_MAX_M][VPMS_UD_MAX_M], g[VPMS_UD_MAX_M];
+    for (size_t a = 0; a < m; ++a) {
+        for (size_t b = 0; b < m; ++b) {
+            sm[a][b] = (a == b) ? r[a] : 0.0;
+        }
+    }
+    size_t q = 0; /* nz[0 .. q) < k */
+    for (size_t k = (nnz > 0u) ? nz[0] : n; k < n; ++k) {
+        const double *uk = &f->ud[VPMS_UD_IDX(0u, k)];
+        while (q < nnz && nz[q] < k) {
+            ++q;
+        }
+        for (size_t a = 0; a < m; ++a) {
+            g[a] = h[a * n + k];
+        }
+        for (size_t t = 0; t < q; ++t) {
+            const double u = uk[nz[t]];
+            const double *hz = &work[t * m];
+            for (size_t a = 0; a < m; ++a) {
+                g[a] += u * hz[a];
+            }
+        }
+        const double d = uk[k];
+        for (size_t a = 0; a < m; ++a) {
+            const double da = d * g[a];
+            for (size_t b = a; b < m; ++b) {
+                sm[a][b] += da * g[b];
+            }
+        }
+    }
+    /* S = L diag(alpha) L^T: sm's lower triangle receives L, its upper the
+     * unscaled columns C(k, i) = L(k, i) alpha_i */
+    double alpha[VPMS_UD_MAX_M], e[VPMS_UD_MAX_M];
+    for (size_t i = 0; i < m; ++i) {
+        for (size_t k = i; k < m; ++k) {
+            double t = sm[i][k];
+            for (size_t j = 0; j < i; ++j) {
+                t -= sm[k][j] * sm[j][i];
+            }
+            if (k == i) {
+                if (!(t > 0.0) || !isfinite(t)) {
+                    return VPMS_E_NOT_POSDEF; /* rounding only: alpha_i >= r_i > 0 */
+                }
+                alpha[i] = t;
+            } else {
+                sm[i][k] = t;
+                sm[k][i] = t / alpha[i];
+            }
+        }
+    }
+    for (size_t i = 0; i < m; ++i) {
+        double t = nu[i];
+        for (size_t j = 0; j < i; ++j) {
+            t -= sm[i][j] * e[j];
+        }
+        e[i] = t;
+    }
+    for (size_t i = 0; i < m; ++i) {
+        e_out[i] = e[i];
+        alpha_out[i] = alpha[i];
+    }
+    return VPMS_OK;
+}
+
 vpms_status_t vpms_ud_update_seq(vpms_ud_t *f, size_t m, const double *h, const double *r,
                                  const double *z, double *dx, double *nis_sum,
                                  double *work, size_t work_len)

@@ -477,6 +477,76 @@ static void test_decorrelated_vector(void **state)
     assert_memory_equal(zw, z, sizeof z);
 }
 
+/* The innovations and variances of a decorrelated vector in sequence, from
+ * the prior alone, against the sequential Bierman updates themselves (on a
+ * copy); U-D untouched; bad inputs refused with the outputs untouched. */
+static void test_seq_innov(void **state)
+{
+    (void)state;
+    static double copy[VPMS_UD_PACKED_LEN(N)], before[VPMS_UD_PACKED_LEN(N)];
+    rng_t r;
+    rng_seed(&r, 977);
+    const size_t n = 20, m = 3;
+    vpms_ud_t f, c;
+    double ones[20];
+    for (size_t i = 0; i < n; ++i) {
+        ones[i] = 1.0;
+    }
+    assert_int_equal(vpms_ud_init(&f, g_store, VPMS_UD_PACKED_LEN(n), n, ones), VPMS_OK);
+    random_spd(&r, n, g_Pd);
+    assert_int_equal(vpms_ud_set_cov(&f, g_Pd, g_work, WORK_LEN), VPMS_OK);
+    /* sparse rows, as a position fix: a few shared columns and one of its own */
+    double h[3 * 20] = { 0 }, rv[3], nu[3], e[3], alpha[3], wk[3 * 20];
+    const size_t cols[4] = { 4, 5, 11, 17 };
+    for (size_t a = 0; a < m; ++a) {
+        for (size_t t = 0; t < 4; ++t) {
+            h[a * n + cols[t]] = rng_normal(&r);
+        }
+        h[a * n + 7 + 3 * a] = 1.0;
+        rv[a] = 0.2 + 0.1 * (double)a;
+        nu[a] = 2.0 * rng_normal(&r);
+    }
+    memcpy(before, g_store, VPMS_UD_PACKED_LEN(n) * sizeof(double));
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, e, alpha, wk, m * n), VPMS_OK);
+    assert_memory_equal(g_store, before, VPMS_UD_PACKED_LEN(n) * sizeof(double));
+    assert_int_equal(vpms_ud_init(&c, copy, VPMS_UD_PACKED_LEN(n), n, ones), VPMS_OK);
+    memcpy(copy, g_store, VPMS_UD_PACKED_LEN(n) * sizeof(double));
+    double dx[20] = { 0 }, k[20];
+    for (size_t a = 0; a < m; ++a) {
+        double innov = nu[a]; /* z = nu with the prior dx = 0 */
+        for (size_t j = 0; j < n; ++j) {
+            innov -= h[a * n + j] * dx[j];
+        }
+        vpms_ud_scalar_t res;
+        assert_int_equal(vpms_ud_update_scalar(&c, &h[a * n], rv[a], innov, k, &res, g_work, WORK_LEN),
+                         VPMS_OK);
+        const double ee = fabs(e[a] - innov) / fabs(innov), ea = fabs(alpha[a] - res.alpha) / res.alpha;
+        print_message("  scalar %zu: e %.9f (seq %.9f, rel %.1e), alpha %.9f (seq %.9f, rel %.1e)\n", a,
+                      e[a], innov, ee, alpha[a], res.alpha, ea);
+        assert_true(ee <= 1e-12);
+        assert_true(ea <= 1e-12);
+        assert_true(alpha[a] > rv[a]); /* h P h^T > 0 added */
+        for (size_t j = 0; j < n; ++j) {
+            dx[j] += k[j] * innov;
+        }
+    }
+    /* refusals leave e and alpha as they were */
+    double e0[3], a0[3];
+    memcpy(e0, e, sizeof e);
+    memcpy(a0, alpha, sizeof alpha);
+    rv[1] = 0.0;
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, e, alpha, wk, m * n), VPMS_E_RANGE);
+    rv[1] = 0.3;
+    nu[2] = NAN;
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, e, alpha, wk, m * n), VPMS_E_NONFINITE);
+    nu[2] = 1.0;
+    assert_int_equal(vpms_ud_seq_innov(&f, 0, h, rv, nu, e, alpha, wk, m * n), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, e, alpha, wk, m * n - 1u), VPMS_E_SIZE);
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, NULL, e, alpha, wk, m * n), VPMS_E_NULL);
+    assert_memory_equal(e, e0, sizeof e);
+    assert_memory_equal(alpha, a0, sizeof alpha);
+}
+
 /* Read-out helpers and the innovation variance against the expanded P. */
 static void test_helpers(void **state)
 {
@@ -529,6 +599,7 @@ int main(void)
         cmocka_unit_test(test_bad_inputs),
         cmocka_unit_test(test_check_reports),
         cmocka_unit_test(test_decorrelated_vector),
+        cmocka_unit_test(test_seq_innov),
         cmocka_unit_test(test_helpers),
     };
     return cmocka_run_group_tests_name("ud", tests, NULL, NULL);

@@ -271,6 +271,27 @@ vpms_status_t vpms_ud_decorrelate(size_t m, size_t n, const double *r_cov, doubl
                                   double *z, double *r_out);
 
 /**
+ * @brief The innovations and innovation variances m independent scalar
+ *        measurements (e.g. after vpms_ud_decorrelate) will have when
+ *        processed in sequence (vpms_ud_update_seq's order), from the prior
+ *        alone, U-D only read: with S = H P H^T + diag(r) = L diag(alpha) L^T,
+ *        alpha_i and e = L^-1 nu. Lets a caller gate the whole vector before
+ *        any update (no restore copy). Cost: (nonzero columns of H) n m
+ *        multiply-adds plus n m (m + 1) / 2: sparse rows are cheap.
+ * @param h   m x n row-major; r: m variances > 0
+ * @param nu  m prior innovations z - H dx
+ * @param e_out, alpha_out  m values each (scalar i's NIS: e_i^2 / alpha_i)
+ * @param work m n doubles
+ * @return VPMS_OK; VPMS_E_NULL; VPMS_E_SIZE (m = 0 or > VPMS_UD_MAX_M,
+ *         work_len); VPMS_E_NONFINITE (h, r, nu); VPMS_E_RANGE (r <= 0);
+ *         VPMS_E_NOT_POSDEF (an alpha_i not > 0 by rounding). Outputs
+ *         untouched on error.
+ */
+vpms_status_t vpms_ud_seq_innov(const vpms_ud_t *f, size_t m, const double *h, const double *r,
+                                const double *nu, double *e_out, double *alpha_out,
+                                double *work, size_t work_len);
+
+/**
  * @brief Process m independent scalar measurements in sequence (e.g. after
  *        vpms_ud_decorrelate) and accumulate the state correction:
  *        for each i: innov_i = z_i - h_i dx; update; dx += K_i innov_i.
