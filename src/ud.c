@@ -830,25 +830,35 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
             nz[nnz++] = (uint8_t)i;
         }
     }
+    const int sparse = 2u * nnz <= n; /* else the dense loops are faster (M7) */
     size_t j = 0;
     for (; j + 2u <= n; j += 2u) {
         double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
         double *restrict c1 = &ud[VPMS_UD_IDX(0u, j + 1u)];
         double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0; /* even, odd i (the dense pairs) */
-        while (nq < nnz && nz[nq] < j) {
-            ++nq;
-        }
-        for (size_t t = 0; t < nq; ++t) {
-            const size_t i = nz[t];
-            if (i & 1u) {
-                a1 += h[i] * c0[i];
-                b1 += h[i] * c1[i];
-            } else {
+        size_t i = 0;
+        if (sparse) {
+            while (nq < nnz && nz[nq] < j) {
+                ++nq;
+            }
+            for (size_t t = 0; t < nq; ++t) {
+                i = nz[t];
+                if (i & 1u) {
+                    a1 += h[i] * c0[i];
+                    b1 += h[i] * c1[i];
+                } else {
+                    a0 += h[i] * c0[i];
+                    b0 += h[i] * c1[i];
+                }
+            }
+        } else {
+            for (; i + 2u <= j; i += 2u) { /* pairs: packed on the host */
                 a0 += h[i] * c0[i];
+                a1 += h[i + 1u] * c0[i + 1u];
                 b0 += h[i] * c1[i];
+                b1 += h[i + 1u] * c1[i + 1u];
             }
         }
-        size_t i;
         const double f0 = h[j] + (a0 + a1);
         const double f1 = h[j + 1u] + ((b0 + b1) + h[j] * c1[j]);
         const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
@@ -885,16 +895,21 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
         double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
         /* dot(h, c0, j) over the nonzeros: i into partial sum i % 4, the
          * tail past the last group of four into the first */
-        double s4[4] = {0.0, 0.0, 0.0, 0.0};
-        const size_t tail = j & ~(size_t)3u;
-        while (nq < nnz && nz[nq] < j) {
-            ++nq;
+        double f0;
+        if (sparse) {
+            double s4[4] = {0.0, 0.0, 0.0, 0.0};
+            const size_t tail = j & ~(size_t)3u;
+            while (nq < nnz && nz[nq] < j) {
+                ++nq;
+            }
+            for (size_t t = 0; t < nq; ++t) {
+                const size_t i = nz[t];
+                s4[i < tail ? (i & 3u) : 0u] += h[i] * c0[i];
+            }
+            f0 = h[j] + ((s4[0] + s4[1]) + (s4[2] + s4[3]));
+        } else {
+            f0 = h[j] + dot(h, c0, j);
         }
-        for (size_t t = 0; t < nq; ++t) {
-            const size_t i = nz[t];
-            s4[i < tail ? (i & 3u) : 0u] += h[i] * c0[i];
-        }
-        const double f0 = h[j] + ((s4[0] + s4[1]) + (s4[2] + s4[3]));
         const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
         size_t i = 0;
         for (; i + 2u <= j; i += 2u) {
@@ -940,6 +955,79 @@ vpms_status_t vpms_ud_update_scalar(vpms_ud_t *f, const double *h, double r, dou
     return VPMS_OK;
 }
 
+/* vpms_ud_seq_innov's S += G D G^T, G = H U over the nonzero columns nz (hz:
+ * their m entries each): column k of G from the nonzero columns below k
+ * (U(k, k) = 1); columns left of the first nonzero one are 0. */
+static void seq_gdg(const vpms_ud_t *f, size_t m, const double *h, const uint8_t *nz,
+                           size_t nnz, const double *hz, double sm[VPMS_UD_MAX_M][VPMS_UD_MAX_M])
+{
+    const size_t n = f->n;
+    double g[VPMS_UD_MAX_M];
+    size_t q = 0; /* nz[0 .. q) < k */
+    for (size_t k = (nnz > 0u) ? nz[0] : n; k < n; ++k) {
+        const double *uk = &f->ud[VPMS_UD_IDX(0u, k)];
+        while (q < nnz && nz[q] < k) {
+            ++q;
+        }
+        for (size_t a = 0; a < m; ++a) {
+            g[a] = h[a * n + k];
+        }
+        for (size_t t = 0; t < q; ++t) {
+            const double u = uk[nz[t]];
+            const double *z = &hz[t * m];
+            for (size_t a = 0; a < m; ++a) {
+                g[a] += u * z[a];
+            }
+        }
+        const double d = uk[k];
+        for (size_t a = 0; a < m; ++a) {
+            const double da = d * g[a];
+            for (size_t b = a; b < m; ++b) {
+                sm[a][b] += da * g[b];
+            }
+        }
+    }
+}
+
+/* seq_gdg for m = 3 with the sums in registers (the gate of every position
+ * and attitude fix; same operations in the same order). */
+static void seq_gdg3(const vpms_ud_t *f, const double *h, const uint8_t *nz, size_t nnz,
+                     const double *hz, double sm[VPMS_UD_MAX_M][VPMS_UD_MAX_M])
+{
+    const size_t n = f->n;
+    double s00 = sm[0][0], s01 = sm[0][1], s02 = sm[0][2];
+    double s11 = sm[1][1], s12 = sm[1][2], s22 = sm[2][2];
+    size_t q = 0;
+    for (size_t k = (nnz > 0u) ? nz[0] : n; k < n; ++k) {
+        const double *uk = &f->ud[VPMS_UD_IDX(0u, k)];
+        while (q < nnz && nz[q] < k) {
+            ++q;
+        }
+        double g0 = h[k], g1 = h[n + k], g2 = h[2u * n + k];
+        const double *z = hz;
+        for (size_t t = 0; t < q; ++t, z += 3) {
+            const double u = uk[nz[t]];
+            g0 += u * z[0];
+            g1 += u * z[1];
+            g2 += u * z[2];
+        }
+        const double d = uk[k];
+        const double d0 = d * g0, d1 = d * g1, d2 = d * g2;
+        s00 += d0 * g0;
+        s01 += d0 * g1;
+        s02 += d0 * g2;
+        s11 += d1 * g1;
+        s12 += d1 * g2;
+        s22 += d2 * g2;
+    }
+    sm[0][0] = s00;
+    sm[0][1] = s01;
+    sm[0][2] = s02;
+    sm[1][1] = s11;
+    sm[1][2] = s12;
+    sm[2][2] = s22;
+}
+
 vpms_status_t vpms_ud_seq_innov(const vpms_ud_t *f, size_t m, const double *h, const double *r,
                                 const double *nu, double *e_out, double *alpha_out,
                                 double *work, size_t work_len)
@@ -978,37 +1066,17 @@ vpms_status_t vpms_ud_seq_innov(const vpms_ud_t *f, size_t m, const double *h, c
             nz[nnz++] = (uint8_t)j;
         }
     }
-    /* S = G D G^T + diag(r), G = H U: column k of G from the nonzero columns
-     * below k (U(k, k) = 1); columns left of the first nonzero one are 0 */
-    double sm[VPMS_UD_MAX_M][VPMS_UD_MAX_M], g[VPMS_UD_MAX_M];
+    /* S = G D G^T + diag(r) */
+    double sm[VPMS_UD_MAX_M][VPMS_UD_MAX_M];
     for (size_t a = 0; a < m; ++a) {
         for (size_t b = 0; b < m; ++b) {
             sm[a][b] = (a == b) ? r[a] : 0.0;
         }
     }
-    size_t q = 0; /* nz[0 .. q) < k */
-    for (size_t k = (nnz > 0u) ? nz[0] : n; k < n; ++k) {
-        const double *uk = &f->ud[VPMS_UD_IDX(0u, k)];
-        while (q < nnz && nz[q] < k) {
-            ++q;
-        }
-        for (size_t a = 0; a < m; ++a) {
-            g[a] = h[a * n + k];
-        }
-        for (size_t t = 0; t < q; ++t) {
-            const double u = uk[nz[t]];
-            const double *hz = &work[t * m];
-            for (size_t a = 0; a < m; ++a) {
-                g[a] += u * hz[a];
-            }
-        }
-        const double d = uk[k];
-        for (size_t a = 0; a < m; ++a) {
-            const double da = d * g[a];
-            for (size_t b = a; b < m; ++b) {
-                sm[a][b] += da * g[b];
-            }
-        }
+    if (m == 3u) {
+        seq_gdg3(f, h, nz, nnz, work, sm);
+    } else {
+        seq_gdg(f, m, h, nz, nnz, work, sm);
     }
     /* S = L diag(alpha) L^T: sm's lower triangle receives L, its upper the
      * unscaled columns C(k, i) = L(k, i) alpha_i */
