@@ -198,19 +198,38 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
     }
 }
 
-/* P(i, i) = D(i) + sum_{j > i} U(i, j)^2 D(j), in vpms_ud_cov_diag's order
- * (bit-identical): the report needs 18 of the diagonal's n entries. */
-static double ud_var(const vpms_ud_t *f, int i)
+/* P(i, i) = D(i) + sum_{j > i} U(i, j)^2 D(j) for i = i0 .. i0 + 2, in
+ * vpms_ud_cov_diag's order (bit-identical): the report needs 18 of the
+ * diagonal's n entries, in runs of three (one pass over the columns each). */
+static void ud_var3(const vpms_ud_t *f, int i0, double v[3])
 {
-    const size_t ii = (size_t)i;
-    double v = f->ud[VPMS_UD_IDX(ii, ii)];
-    const double *col = &f->ud[VPMS_UD_IDX(0u, ii + 1u)]; /* column j: U(., j), D(j) */
-    for (size_t j = ii + 1u; j < f->n; ++j) {
-        const double u = col[ii];
-        v += u * u * col[j];
+    const size_t i = (size_t)i0;
+    const double *ud = f->ud;
+    double v0 = ud[VPMS_UD_IDX(i, i)];
+    double v1 = ud[VPMS_UD_IDX(i + 1u, i + 1u)];
+    double v2 = ud[VPMS_UD_IDX(i + 2u, i + 2u)];
+    /* column i + 1 adds to v0 only, column i + 2 to v0 and v1 */
+    {
+        const double *c = &ud[VPMS_UD_IDX(0u, i + 1u)];
+        v0 += c[i] * c[i] * c[i + 1u];
+    }
+    {
+        const double *c = &ud[VPMS_UD_IDX(0u, i + 2u)];
+        const double d = c[i + 2u];
+        v0 += c[i] * c[i] * d;
+        v1 += c[i + 1u] * c[i + 1u] * d;
+    }
+    const double *col = &ud[VPMS_UD_IDX(0u, i + 3u)];
+    for (size_t j = i + 3u; j < f->n; ++j) {
+        const double d = col[j], u0 = col[i], u1 = col[i + 1u], u2 = col[i + 2u];
+        v0 += u0 * u0 * d;
+        v1 += u1 * u1 * d;
+        v2 += u2 * u2 * d;
         col += j + 1u;
     }
-    return v;
+    v[0] = v0;
+    v[1] = v1;
+    v[2] = v2;
 }
 
 static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_t *rep)
@@ -229,6 +248,13 @@ static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_
     const int ak = i1 ? VPMS_EM1_ACC_SCALE : VPMS_EM2_ACC_SCALE;
     const int xs = i1 ? VPMS_EM1_IS : VPMS_EM2_DS_SYS;
     const int open = (s->cfg.correction == VPMS_OPEN_LOOP);
+    double vg[3], va[3], vx[3], vt[3], vu[3], vr[3];
+    ud_var3(&f->ud, gs, vg);
+    ud_var3(&f->ud, as, va);
+    ud_var3(&f->ud, xs, vx);
+    ud_var3(&f->ud, VPMS_EM_THETA, vt);
+    ud_var3(&f->ud, VPMS_EM_DU, vu);
+    ud_var3(&f->ud, VPMS_EM_DR, vr);
     for (int k = 0; k < 3; ++k) {
         if (open) {
             rep->gyro_sys_rad_s[k] = f->dx[gs + k];
@@ -247,12 +273,12 @@ static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_
             rep->acc_scale[k] = f->est.acc_dk[k][k];
             rep->extra_sys_m[k] = i1 ? f->est.is_sys_m[k] : f->est.ds_sys_m[k];
         }
-        rep->gyro_sys_sigma[k] = sqrt(ud_var(&f->ud, gs + k));
-        rep->acc_sys_sigma[k] = sqrt(ud_var(&f->ud, as + k));
-        rep->extra_sys_sigma[k] = sqrt(ud_var(&f->ud, xs + k));
-        rep->theta_sigma_rad[k] = sqrt(ud_var(&f->ud, VPMS_EM_THETA + k));
-        rep->vel_sigma_mps[k] = sqrt(ud_var(&f->ud, VPMS_EM_DU + k));
-        rep->pos_sigma_m[k] = sqrt(ud_var(&f->ud, VPMS_EM_DR + k));
+        rep->gyro_sys_sigma[k] = sqrt(vg[k]);
+        rep->acc_sys_sigma[k] = sqrt(va[k]);
+        rep->extra_sys_sigma[k] = sqrt(vx[k]);
+        rep->theta_sigma_rad[k] = sqrt(vt[k]);
+        rep->vel_sigma_mps[k] = sqrt(vu[k]);
+        rep->pos_sigma_m[k] = sqrt(vr[k]);
         rep->innovation_m[k] = f->innov[k];
         rep->ins_pos_err_m[k] = open ? f->nav_dx[VPMS_EM_DR + k] : f->last_dr[k];
         rep->nis[k] = f->nis[k];
