@@ -825,7 +825,7 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
      * (each partial sum takes its indices in the same ascending order). */
     uint8_t nz[VPMS_UD_MAX_N];
     size_t nnz = 0, nq = 0; /* nz[0 .. nq): below the current column */
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < n && 2u * nnz <= n; ++i) { /* stops once too dense */
         if (h[i] != 0.0) {
             nz[nnz++] = (uint8_t)i;
         }
