@@ -286,7 +286,8 @@ void sys_epoch_capture(struct vpms_sys *s, uint64_t k, int64_t t_us);
  * check, the outputs' covariance. */
 void sys_epoch_run(struct vpms_sys *s);
 /* Vector measurement (z, h, l1) through decorrelated, gated scalar updates;
- * dx in/out (internal order). *gated: rejected by the gate (U-D restored). */
+ * dx in/out (internal order). *gated: rejected by the gate (U-D untouched).
+ * h and dx may be s->scr.meas.h and .dx (the callers keep them there). */
 vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3][N_MAX],
                           double l1[3][3], double dx[N_MAX], int *gated);
 /* The filter's dx before an update: zero (closed loop) or its open-loop estimate. */
