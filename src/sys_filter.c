@@ -115,18 +115,25 @@ vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3
         }
         nu[i] = innov;
     }
-    /* the gate of every scalar before any is applied: a gated vector never
-     * touches U-D (no restore copy of it) */
-    double alpha[3];
-    st = vpms_ud_seq_innov(&f->ud, 3, hc, r, nu, e, alpha, &s->scr.meas.hz[0][0],
-                           sizeof s->scr.meas.hz / sizeof(double));
-    if (st != VPMS_OK) {
-        return st;
-    }
+    /* The gate of every scalar before any is applied: a gated vector never
+     * touches U-D (no restore copy of it). S = H P H^T + R >= R, so the
+     * scalars' NIS in sequence sum to nu^T S^-1 nu <= sum nu_i^2 / r_i: when
+     * that bound is within the gate (a margin far above rounding) no scalar
+     * can fail, the usual case; else their NIS from the prior. */
+    const double gate = s->cfg.gate_nis;
+    const double bound = nu[0] * nu[0] / r[0] + nu[1] * nu[1] / r[1] + nu[2] * nu[2] / r[2];
     int bad = 3;
-    for (int i = 0; i < 3 && bad == 3; ++i) {
-        nis[i] = e[i] * e[i] / alpha[i];
-        bad = (nis[i] <= s->cfg.gate_nis) ? 3 : i;
+    if (!(bound <= gate * (1.0 - 1e-9))) {
+        double alpha[3];
+        st = vpms_ud_seq_innov(&f->ud, 3, hc, r, nu, e, alpha, &s->scr.meas.hz[0][0],
+                               sizeof s->scr.meas.hz / sizeof(double));
+        if (st != VPMS_OK) {
+            return st;
+        }
+        for (int i = 0; i < 3 && bad == 3; ++i) {
+            nis[i] = e[i] * e[i] / alpha[i];
+            bad = (nis[i] <= gate) ? 3 : i;
+        }
     }
     if (bad < 3) {
         for (int i = 0; i < bad; ++i) { /* the scalars before it, as if applied */
