@@ -582,6 +582,16 @@ static void check_disc(vpms_em_kind_t kind, int which, double t_s)
     for (int order = VPMS_EM_ORDER_MIN; order <= VPMS_EM_ORDER_MAX; ++order) {
         double worst_poly = 0.0, worst_tail = 0.0;
         assert_int_equal(vpms_em_discretize(&m, &lin, t_s, order, &dd), VPMS_OK);
+        { /* the caller's-scratch form (any prior content): the same bytes */
+            static vpms_em_disc_work_t ws;
+            vpms_em_disc_t dw;
+            memset(&ws, 0xA5, sizeof ws);
+            memset(&dw, 0, sizeof dw);
+            assert_int_equal(vpms_em_discretize_ws(&m, &lin, t_s, order, &dw, &ws), VPMS_OK);
+            const size_t o = offsetof(vpms_em_disc_t, phi_aa); /* past the ints' padding */
+            assert_true(dw.n == dd.n && dw.nm == dd.nm && dw.nb == dd.nb);
+            assert_memory_equal((const char *)&dw + o, (const char *)&dd + o, sizeof dd - o);
+        }
         disc_dense(&m, &dd, 1, g_phid, g_gamd);
         for (int i = 0; i < n; ++i) {
             for (int j = 0; j < d; ++j) {
@@ -1127,6 +1137,7 @@ static void test_bad_inputs(void **state)
     assert_int_equal(vpms_em_discretize(&m, &lin, 0.01, 0, &d), VPMS_E_RANGE);
     assert_int_equal(vpms_em_discretize(&m, &lin, 0.01, 7, &d), VPMS_E_RANGE);
     assert_int_equal(vpms_em_discretize(NULL, &lin, 0.01, 3, &d), VPMS_E_NULL);
+    assert_int_equal(vpms_em_discretize_ws(&m, &lin, 0.01, 3, &d, NULL), VPMS_E_NULL);
     assert_int_equal(vpms_em_discretize(&m, NULL, 0.01, 3, &d), VPMS_E_NULL);
     assert_int_equal(vpms_em_discretize(&m, &lin, 0.01, 3, NULL), VPMS_E_NULL);
     bad = lin;
