@@ -28,6 +28,24 @@ static int all_finite(const double *x, size_t len)
     return ((acc0 + acc1) + (acc2 + acc3)) == 0.0;
 }
 
+/* 1 when the sum of x[0..len) is finite: 0 whenever an element is not
+ * (NaN and infinities absorb), rarely also for huge finite ones (overflow). */
+static int finite_sum(const double *x, size_t len)
+{
+    double acc0 = 0.0, acc1 = 0.0, acc2 = 0.0, acc3 = 0.0;
+    size_t i = 0;
+    for (; i + 4u <= len; i += 4u) {
+        acc0 += x[i];
+        acc1 += x[i + 1u];
+        acc2 += x[i + 2u];
+        acc3 += x[i + 3u];
+    }
+    for (; i < len; ++i) {
+        acc0 += x[i];
+    }
+    return isfinite((acc0 + acc1) + (acc2 + acc3));
+}
+
 /* sum_{i < len} a[i] b[i], four partial sums (fixed order: host and target agree). */
 static inline double dot(const double *restrict a, const double *restrict b, size_t len)
 {
@@ -268,10 +286,12 @@ vpms_status_t vpms_ud_check(const vpms_ud_t *f, size_t *bad_index)
     const size_t n = f->n;
     const double *ud = f->ud;
     /* Fast path: one branch-free sweep of the whole packed array (U and D are
-     * contiguous) and an O(n) sign test of D; ~2 flops per element. Only when
+     * contiguous) and an O(n) sign test of D; one add per element: a NaN or
+     * infinity makes the sum non-finite for good (an overflowing sum of
+     * finite elements only sends the check down the exact path). Only when
      * it fails does the column-by-column search below find the first bad
      * column (same result and order as checking every column in turn). */
-    int ok = all_finite(ud, VPMS_UD_PACKED_LEN(n));
+    int ok = finite_sum(ud, VPMS_UD_PACKED_LEN(n));
     for (size_t j = 0; j < n && ok; ++j) {
         ok = ud[VPMS_UD_IDX(j, j)] >= 0.0;
     }

@@ -5,6 +5,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -425,6 +426,15 @@ static void test_check_reports(void **state)
     st[VPMS_UD_IDX(0, 2)] = 0.0;
     st[VPMS_UD_IDX(4, 4)] = 0.0; /* semidefinite is allowed */
     assert_int_equal(vpms_ud_check(&f, &bad), VPMS_OK);
+    /* huge but finite entries (their sum overflows): still accepted */
+    st[VPMS_UD_IDX(0, 3)] = DBL_MAX;
+    st[VPMS_UD_IDX(1, 4)] = DBL_MAX;
+    bad = 99;
+    assert_int_equal(vpms_ud_check(&f, &bad), VPMS_OK);
+    assert_int_equal(bad, 5);
+    st[VPMS_UD_IDX(2, 4)] = -INFINITY; /* with them, an infinity is still found */
+    assert_int_equal(vpms_ud_check(&f, &bad), VPMS_E_NONFINITE);
+    assert_int_equal(bad, 4);
     assert_int_equal(vpms_ud_check(NULL, &bad), VPMS_E_NULL);
 }
 
