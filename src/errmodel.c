@@ -194,7 +194,6 @@ vpms_status_t vpms_em_model_init(vpms_em_model_t *m, vpms_em_kind_t kind,
                                  const vpms_imu_spec_t *imu, const vpms_ds_spec_t *ds,
                                  const vpms_ns_spec_t *ns, const vpms_init_sigma_t *init)
 {
-    vpms_em_model_t r;
     em_layout_t l;
     int is2;
     if (m == NULL || imu == NULL || ns == NULL || init == NULL) {
@@ -236,61 +235,61 @@ vpms_status_t vpms_em_model_init(vpms_em_model_t *m, vpms_em_kind_t kind,
         }
     }
 
-    r.kind = kind;
-    r.n = is2 ? VPMS_X2_N : VPMS_X1_N;
-    r.nm = is2 ? VPMS_EM2_NM : VPMS_EM1_NM;
-    r.nb = is2 ? VPMS_EM2_NB : VPMS_EM1_NB;
-    r.q = is2 ? VPMS_EM2_Q : VPMS_EM1_Q;
+    /* every check is done: written in place (no copy on the stack) */
+    m->kind = kind;
+    m->n = is2 ? VPMS_X2_N : VPMS_X1_N;
+    m->nm = is2 ? VPMS_EM2_NM : VPMS_EM1_NM;
+    m->nb = is2 ? VPMS_EM2_NB : VPMS_EM1_NB;
+    m->q = is2 ? VPMS_EM2_Q : VPMS_EM1_Q;
     for (int k = 0; k < 3; ++k) {
-        r.mu[k] = 1.0 / imu->gyro_markov_tau_s;
-        r.mu[3 + k] = 1.0 / imu->acc_markov_tau_s;
-        r.mu[6 + k] = is2 ? 1.0 / ds->markov_tau_s : 0.0;
-        r.markov_gain[k] = imu->gyro_markov_sigma_rad_s * sqrt(2.0 * r.mu[k]);
-        r.markov_gain[3 + k] = imu->acc_markov_sigma_mps2 * sqrt(2.0 * r.mu[3 + k]);
-        r.markov_gain[6 + k] = is2 ? ds->markov_sigma_m * sqrt(2.0 * r.mu[6 + k]) : 0.0;
+        m->mu[k] = 1.0 / imu->gyro_markov_tau_s;
+        m->mu[3 + k] = 1.0 / imu->acc_markov_tau_s;
+        m->mu[6 + k] = is2 ? 1.0 / ds->markov_tau_s : 0.0;
+        m->markov_gain[k] = imu->gyro_markov_sigma_rad_s * sqrt(2.0 * m->mu[k]);
+        m->markov_gain[3 + k] = imu->acc_markov_sigma_mps2 * sqrt(2.0 * m->mu[3 + k]);
+        m->markov_gain[6 + k] = is2 ? ds->markov_sigma_m * sqrt(2.0 * m->mu[6 + k]) : 0.0;
     }
     for (int k = 0; k < VPMS_EM_Q_MAX; ++k) {
-        r.q_cont[k] = k < r.q ? 1.0 : 0.0;
+        m->q_cont[k] = k < m->q ? 1.0 : 0.0;
     }
     for (int k = 0; k < 3; ++k) {
-        r.q_cont[VPMS_EM_W_GYRO + k] = imu->gyro_arw_rad_s_rthz * imu->gyro_arw_rad_s_rthz;
-        r.q_cont[VPMS_EM_W_ACC + k] = imu->acc_vrw_mps2_rthz * imu->acc_vrw_mps2_rthz;
+        m->q_cont[VPMS_EM_W_GYRO + k] = imu->gyro_arw_rad_s_rthz * imu->gyro_arw_rad_s_rthz;
+        m->q_cont[VPMS_EM_W_ACC + k] = imu->acc_vrw_mps2_rthz * imu->acc_vrw_mps2_rthz;
     }
 
     l = kind_layout(kind);
     for (int k = 0; k < VPMS_EM_N_MAX; ++k) {
-        r.p0[k] = 0.0;
+        m->p0[k] = 0.0;
     }
     for (int k = 0; k < 3; ++k) {
         const double gs = imu->gyro_scale_sigma, as = imu->acc_scale_sigma;
-        r.p0[VPMS_EM_THETA + k] = init->theta_sigma_rad * init->theta_sigma_rad;
-        r.p0[VPMS_EM_DU + k] = init->du_sigma_mps * init->du_sigma_mps;
-        r.p0[VPMS_EM_DR + k] = init->dr_sigma_m * init->dr_sigma_m;
-        r.p0[l.gyro_stoc + k] = imu->gyro_markov_sigma_rad_s * imu->gyro_markov_sigma_rad_s;
-        r.p0[l.acc_stoc + k] = imu->acc_markov_sigma_mps2 * imu->acc_markov_sigma_mps2;
-        r.p0[l.coupling + C_GYRO_SYS + k] = imu->gyro_bias_sigma_rad_s * imu->gyro_bias_sigma_rad_s;
-        r.p0[l.coupling + C_ACC_SYS + k] = imu->acc_bias_sigma_mps2 * imu->acc_bias_sigma_mps2;
-        r.p0[l.coupling + C_GYRO_SCALE + k] = gs * gs;
-        r.p0[l.coupling + C_ACC_SCALE + k] = as * as;
-        r.p0[l.coupling + C_ACC_MIS + k] = imu->acc_mis_sigma_rad * imu->acc_mis_sigma_rad;
+        m->p0[VPMS_EM_THETA + k] = init->theta_sigma_rad * init->theta_sigma_rad;
+        m->p0[VPMS_EM_DU + k] = init->du_sigma_mps * init->du_sigma_mps;
+        m->p0[VPMS_EM_DR + k] = init->dr_sigma_m * init->dr_sigma_m;
+        m->p0[l.gyro_stoc + k] = imu->gyro_markov_sigma_rad_s * imu->gyro_markov_sigma_rad_s;
+        m->p0[l.acc_stoc + k] = imu->acc_markov_sigma_mps2 * imu->acc_markov_sigma_mps2;
+        m->p0[l.coupling + C_GYRO_SYS + k] = imu->gyro_bias_sigma_rad_s * imu->gyro_bias_sigma_rad_s;
+        m->p0[l.coupling + C_ACC_SYS + k] = imu->acc_bias_sigma_mps2 * imu->acc_bias_sigma_mps2;
+        m->p0[l.coupling + C_GYRO_SCALE + k] = gs * gs;
+        m->p0[l.coupling + C_ACC_SCALE + k] = as * as;
+        m->p0[l.coupling + C_ACC_MIS + k] = imu->acc_mis_sigma_rad * imu->acc_mis_sigma_rad;
         if (is2) {
-            r.p0[l.ds_stoc + k] = ds->markov_sigma_m * ds->markov_sigma_m;
-            r.p0[l.ds_sys + k] = ds->bias_sigma_m * ds->bias_sigma_m;
-            r.p0[l.ds_scale + k] = ds->scale_sigma * ds->scale_sigma;
+            m->p0[l.ds_stoc + k] = ds->markov_sigma_m * ds->markov_sigma_m;
+            m->p0[l.ds_sys + k] = ds->bias_sigma_m * ds->bias_sigma_m;
+            m->p0[l.ds_scale + k] = ds->scale_sigma * ds->scale_sigma;
         } else {
-            r.p0[l.is + k] = ns->lever_sigma_m * ns->lever_sigma_m;
+            m->p0[l.is + k] = ns->lever_sigma_m * ns->lever_sigma_m;
         }
     }
     for (int k = 0; k < 6; ++k) {
-        r.p0[l.coupling + C_GYRO_MIS + k] = imu->gyro_mis_sigma_rad * imu->gyro_mis_sigma_rad;
+        m->p0[l.coupling + C_GYRO_MIS + k] = imu->gyro_mis_sigma_rad * imu->gyro_mis_sigma_rad;
         if (is2) {
-            r.p0[l.ds_mis + k] = ds->mis_sigma_rad * ds->mis_sigma_rad;
+            m->p0[l.ds_mis + k] = ds->mis_sigma_rad * ds->mis_sigma_rad;
         }
     }
-    r.meas_var_m2 = is2 ? ds->white_sigma_m * ds->white_sigma_m
+    m->meas_var_m2 = is2 ? ds->white_sigma_m * ds->white_sigma_m
                         : ns->virtual_sigma_m * ns->virtual_sigma_m;
-    r.ns_var_m2 = ns->position_sigma_m * ns->position_sigma_m;
-    *m = r;
+    m->ns_var_m2 = ns->position_sigma_m * ns->position_sigma_m;
     return VPMS_OK;
 }
 
@@ -528,10 +527,7 @@ vpms_status_t vpms_em_continuous(const vpms_em_model_t *m, const vpms_em_lin_t *
 /* Psi (or a Horner partial) over x = [a(9), gyro Markov(3), accel Markov(3)]:
  * rows of a are dense (15 columns); the Markov rows are diagonal, since no
  * Markov state depends on anything but itself. */
-typedef struct {
-    double a[VPMS_EM_NA][NXC];
-    double m[VPMS_EM_NMC];
-} em_psi_t;
+typedef vpms_em_psi_t em_psi_t; /* a: VPMS_EM_NA x NXC */
 
 /* Fxx T scaled blocks. */
 typedef struct {
@@ -578,15 +574,15 @@ static void y_times(const em_y_t *y, const em_psi_t *b, em_psi_t *out)
     }
 }
 
-vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *lin,
-                                 double t_s, int order, vpms_em_disc_t *out)
+vpms_status_t vpms_em_discretize_ws(const vpms_em_model_t *m, const vpms_em_lin_t *lin,
+                                    double t_s, int order, vpms_em_disc_t *out,
+                                    vpms_em_disc_work_t *work)
 {
     em_blocks_t b;
     em_y_t y;
-    em_psi_t psi, tmp;
     vpms_status_t st;
     int is2;
-    if (m == NULL || lin == NULL || out == NULL) {
+    if (m == NULL || lin == NULL || out == NULL || work == NULL) {
         return VPMS_E_NULL;
     }
     if (!model_ok(m)) {
@@ -603,6 +599,7 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
         || order > VPMS_EM_ORDER_MAX) {
         return VPMS_E_RANGE;
     }
+    em_psi_t *psi = &work->psi, *tmp = &work->tmp;
     is2 = m->kind == VPMS_EM_IMU2;
     make_blocks(lin, &b);
     y.t = t_s;
@@ -622,36 +619,36 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
      * B_{j-1} = E + Y B_j / (j+1), Psi = B_0. The first step is Y itself. */
     for (int r = 0; r < VPMS_EM_NA; ++r) {
         for (int c = 0; c < NXC; ++c) {
-            psi.a[r][c] = (r == c) ? 1.0 : 0.0;
+            psi->a[r][c] = (r == c) ? 1.0 : 0.0;
         }
     }
     for (int k = 0; k < VPMS_EM_NMC; ++k) {
-        psi.m[k] = 1.0;
+        psi->m[k] = 1.0;
     }
     for (int j = order; j >= 1; --j) {
         const double s = 1.0 / (double)(j + 1);
-        y_times(&y, &psi, &tmp);
+        y_times(&y, psi, tmp);
         for (int r = 0; r < VPMS_EM_NA; ++r) {
             /* E + s tmp: off the diagonal 0 + s t (the + 0.0 keeps the sign of
              * zero that 0.0 + s t gives), one pass, no test per element */
             for (int c = 0; c < NXC; ++c) {
-                psi.a[r][c] = s * tmp.a[r][c] + 0.0;
+                psi->a[r][c] = s * tmp->a[r][c] + 0.0;
             }
-            psi.a[r][r] = 1.0 + s * tmp.a[r][r];
+            psi->a[r][r] = 1.0 + s * tmp->a[r][r];
         }
         for (int k = 0; k < VPMS_EM_NMC; ++k) {
-            psi.m[k] = 1.0 + s * tmp.m[k];
+            psi->m[k] = 1.0 + s * tmp->m[k];
         }
     }
 
     /* Phi_x = E + Y Psi (rows of a; the Markov diagonal). */
-    y_times(&y, &psi, &tmp);
+    y_times(&y, psi, tmp);
     for (int r = 0; r < VPMS_EM_NA; ++r) {
         for (int c = 0; c < VPMS_EM_NA; ++c) {
-            out->phi_aa[r][c] = ((r == c) ? 1.0 : 0.0) + tmp.a[r][c];
+            out->phi_aa[r][c] = ((r == c) ? 1.0 : 0.0) + tmp->a[r][c];
         }
         for (int c = 0; c < VPMS_EM_NMC; ++c) {
-            out->phi_am[r][c] = tmp.a[r][X_GM + c];
+            out->phi_am[r][c] = tmp->a[r][X_GM + c];
         }
     }
 
@@ -665,7 +662,7 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
         acol[k] = acc_col(k);
     }
     for (int r = 0; r < VPMS_EM_NA; ++r) {
-        const double *pr = psi.a[r];
+        const double *pr = psi->a[r];
         for (int k = 0; k < 12; ++k) {
             out->phi_ab[r][gcol[k]] =
                 t_s * (pr[0] * b.fg[0][k] + pr[1] * b.fg[1][k] + pr[2] * b.fg[2][k]);
@@ -692,8 +689,8 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
     {
         const int off = is2 ? 3 : 0;
         for (int k = 0; k < VPMS_EM_NMC; ++k) {
-            out->markov_phi[off + k] = 1.0 + tmp.m[k];
-            out->markov_gamma[off + k] = t_s * psi.m[k] * m->markov_gain[k];
+            out->markov_phi[off + k] = 1.0 + tmp->m[k];
+            out->markov_gamma[off + k] = t_s * psi->m[k] * m->markov_gain[k];
         }
         if (is2) {
             for (int k = 0; k < 3; ++k) {
@@ -719,6 +716,13 @@ vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *
     out->nm = m->nm;
     out->nb = m->nb;
     return VPMS_OK;
+}
+
+vpms_status_t vpms_em_discretize(const vpms_em_model_t *m, const vpms_em_lin_t *lin,
+                                 double t_s, int order, vpms_em_disc_t *out)
+{
+    vpms_em_disc_work_t work;
+    return vpms_em_discretize_ws(m, lin, t_s, order, out, &work);
 }
 
 vpms_status_t vpms_em_ud_model(const vpms_em_disc_t *d, vpms_ud_model_t *um)

@@ -10,6 +10,7 @@
  * (vpms_step) or in a lower-priority task (vpms_epoch), and its corrections
  * are handed back (sys_correct.c, sys_epoch_apply).
  */
+#include <math.h>
 #include <string.h>
 
 #include "sys.h"
@@ -57,7 +58,8 @@ static vpms_status_t time_update(struct vpms_sys *s, int which)
     const double dt = ep->dt_s / (double)n_sub;
     vpms_status_t st = ep->lin_st[which];
     if (st == VPMS_OK) {
-        st = vpms_em_discretize(&f->model, &ep->lin[which], dt, (int)s->cfg.phi_order, &s->disc);
+        st = vpms_em_discretize_ws(&f->model, &ep->lin[which], dt, (int)s->cfg.phi_order, &s->disc,
+                                   &s->scr.disc);
     }
     if (st == VPMS_OK) {
         st = vpms_em_ud_model(&s->disc, &um);
@@ -80,15 +82,17 @@ static vpms_status_t time_update(struct vpms_sys *s, int which)
 }
 
 /*
- * Decorrelate z into scalars, update one by one (innovation z_i - h_i dx), gate
- * each scalar on its NIS. A failed gate restores U-D and rejects the whole vector.
+ * Decorrelate z into scalars, gate each scalar on its NIS as it will be in
+ * sequence (vpms_ud_seq_innov: a failed gate rejects the whole vector, U-D
+ * untouched), then update one by one (innovation z_i - h_i dx). Working
+ * arrays in s->scr.meas.
  */
 vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3][N_MAX],
                           double l1[3][3], double dx[N_MAX], int *gated)
 {
     const size_t n = f->n;
-    double hc[3 * N_MAX], r[3], k[N_MAX], dx_try[N_MAX];
-    double rc[9];
+    double *hc = s->scr.meas.hc, *k = s->scr.meas.k, *dx_try = s->scr.meas.dx_try;
+    double r[3], rc[9], nu[3], e[3], nis[3];
     for (int i = 0; i < 3; ++i) {
         memcpy(&hc[(size_t)i * n], h[i], n * sizeof(double));
         for (int j = 0; j < 3; ++j) {
@@ -99,20 +103,64 @@ vpms_status_t sys_measure(struct vpms_sys *s, filt_t *f, double z[3], double h[3
     if (st != VPMS_OK) {
         return st;
     }
-    memcpy(s->ud_snapshot, f->ud.ud, VPMS_UD_PACKED_LEN(n) * sizeof(double));
-    memcpy(dx_try, dx, n * sizeof(double));
     *gated = 0;
     for (int i = 0; i < 3; ++i) {
         const double *hi = &hc[(size_t)i * n];
         double innov = z[i];
         for (size_t j = 0; j < n; ++j) {
-            innov -= hi[j] * dx_try[j];
+            innov -= hi[j] * dx[j];
+        }
+        if (!isfinite(innov) || !(r[i] > 0.0)) {
+            return isfinite(innov) ? VPMS_E_RANGE : VPMS_E_NONFINITE; /* as the update would */
+        }
+        nu[i] = innov;
+    }
+    /* The gate of every scalar before any is applied: a gated vector never
+     * touches U-D (no restore copy of it). S = H P H^T + R >= R, so the
+     * scalars' NIS in sequence sum to nu^T S^-1 nu <= sum nu_i^2 / r_i: when
+     * that bound is within the gate (a margin far above rounding) no scalar
+     * can fail, the usual case; else their NIS from the prior. */
+    const double gate = s->cfg.gate_nis;
+    const double bound = nu[0] * nu[0] / r[0] + nu[1] * nu[1] / r[1] + nu[2] * nu[2] / r[2];
+    int bad = 3;
+    if (!(bound <= gate * (1.0 - 1e-9))) {
+        double alpha[3];
+        st = vpms_ud_seq_innov(&f->ud, 3, hc, r, nu, e, alpha, &s->scr.meas.hz[0][0],
+                               sizeof s->scr.meas.hz / sizeof(double));
+        if (st != VPMS_OK) {
+            return st;
+        }
+        for (int i = 0; i < 3 && bad == 3; ++i) {
+            nis[i] = e[i] * e[i] / alpha[i];
+            bad = (nis[i] <= gate) ? 3 : i;
+        }
+    }
+    if (bad < 3) {
+        for (int i = 0; i < bad; ++i) { /* the scalars before it, as if applied */
+            f->innov[i] = e[i];
+            f->nis[i] = nis[i];
+        }
+        *gated = 1;
+        return VPMS_OK;
+    }
+    memcpy(dx_try, dx, n * sizeof(double));
+    for (int i = 0; i < 3; ++i) {
+        const double *hi = &hc[(size_t)i * n];
+        double innov = nu[0];
+        if (i > 0) {
+            innov = z[i];
+            for (size_t j = 0; j < n; ++j) {
+                innov -= hi[j] * dx_try[j];
+            }
         }
         vpms_ud_scalar_t res;
         st = vpms_ud_update_scalar(&f->ud, hi, r[i], innov, k, &res, s->work, WORK_LEN);
-        if (st != VPMS_OK || res.nis > s->cfg.gate_nis) {
-            memcpy(f->ud.ud, s->ud_snapshot, VPMS_UD_PACKED_LEN(n) * sizeof(double));
-            *gated = (st == VPMS_OK);
+        if (st != VPMS_OK) {
+            /* only a later scalar's innovation can fail here (the inputs were
+             * checked): U-D holds the earlier scalars, so stop this filter */
+            if (i > 0) {
+                f->bad = 1;
+            }
             return st;
         }
         f->innov[i] = innov; /* whitened: metres when L1 is isotropic */

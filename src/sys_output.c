@@ -13,7 +13,7 @@
  * P_block = sum_k D_k u_k u_k^T with u_k = (U(idx_a, k))_a, U_kk = 1 and
  * U(i, k) = 0 for k < i. idx ascending, so the nonzero part of u_k is a
  * prefix. Cost below n m (m + 1) / 2 multiply-adds, m <= COV_BLK. */
-#define COV_BLK 15
+#define COV_BLK SYS_COV_BLK
 static void cov_block(const vpms_ud_t *f, const int *idx, int m, double out[COV_BLK][COV_BLK])
 {
     memset(out, 0, sizeof(double) * COV_BLK * COV_BLK);
@@ -70,8 +70,8 @@ static int base_of(const struct vpms_sys *s, const vpms_mech_t *m1, const vpms_n
 static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *t)
 {
     sys_epoch_t *ep = &s->ep;
-    double p[VPMS_N_IMU][COV_BLK][COV_BLK];
-    memset(p, 0, sizeof p);
+    double (*p)[COV_BLK][COV_BLK] = s->scr.ocov.p; /* the arrays: off the stack */
+    memset(p, 0, sizeof s->scr.ocov.p);
     for (int w = 0; w < VPMS_N_IMU; ++w) {
         if (w == VPMS_IMU1 && !s->cfg.use_imu1) {
             continue;
@@ -102,9 +102,9 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
     vpms_v3_sub(t->u, b->u, dvel);
     vpms_m3_skew(dpos, kd);
     vpms_m3_skew(dvel, kv);
-    double j1[6][9], j2[6][9];
-    memset(j1, 0, sizeof j1);
-    memset(j2, 0, sizeof j2);
+    double (*j1)[9] = s->scr.ocov.j1, (*j2)[9] = s->scr.ocov.j2;
+    memset(j1, 0, sizeof s->scr.ocov.j1);
+    memset(j2, 0, sizeof s->scr.ocov.j2);
     for (int r = 0; r < 3; ++r) {
         j2[r][6 + r] = 1.0;
         j2[3 + r][3 + r] = 1.0;
@@ -115,7 +115,7 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
             j1[3 + r][c] = -kv[r][c];
         }
     }
-    double cov_e[6][6], jp1[6][9], jp2[6][9];
+    double (*cov_e)[6] = s->scr.ocov.cov_e, (*jp1)[9] = s->scr.ocov.jp1, (*jp2)[9] = s->scr.ocov.jp2;
     for (int a = 0; a < 6; ++a) {
         for (int j = 0; j < 9; ++j) {
             double s1 = 0.0, s2 = 0.0;
@@ -167,10 +167,11 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
             continue;
         }
         const vpms_mech_t *m = &ep->mech[w];
-        double fe[3], kf[3][3], jj[3][COV_BLK], jb[3][COV_BLK];
+        double fe[3], kf[3][3];
+        double (*jj)[COV_BLK] = s->scr.ocov.jj, (*jb)[COV_BLK] = s->scr.ocov.jb;
         vpms_m3_mul_v(CM3(m->a_body_to_ecef), m->n_body, fe);
         vpms_m3_skew(fe, kf);
-        memset(jj, 0, sizeof jj);
+        memset(jj, 0, sizeof s->scr.ocov.jj);
         for (int r = 0; r < 3; ++r) { /* columns: theta, (dU, dR: 0), Markov, systematic */
             for (int c = 0; c < 3; ++c) {
                 jj[r][c] = kf[r][c];
@@ -197,15 +198,47 @@ static void refresh_output_cov(struct vpms_sys *s, const nav_t *b, const nav_t *
     }
 }
 
+/* P(i, i) = D(i) + sum_{j > i} U(i, j)^2 D(j) for i = i0 .. i0 + 2, in
+ * vpms_ud_cov_diag's order (bit-identical): the report needs 18 of the
+ * diagonal's n entries, in runs of three (one pass over the columns each). */
+static void ud_var3(const vpms_ud_t *f, int i0, double v[3])
+{
+    const size_t i = (size_t)i0;
+    const double *ud = f->ud;
+    double v0 = ud[VPMS_UD_IDX(i, i)];
+    double v1 = ud[VPMS_UD_IDX(i + 1u, i + 1u)];
+    double v2 = ud[VPMS_UD_IDX(i + 2u, i + 2u)];
+    /* column i + 1 adds to v0 only, column i + 2 to v0 and v1 */
+    {
+        const double *c = &ud[VPMS_UD_IDX(0u, i + 1u)];
+        v0 += c[i] * c[i] * c[i + 1u];
+    }
+    {
+        const double *c = &ud[VPMS_UD_IDX(0u, i + 2u)];
+        const double d = c[i + 2u];
+        v0 += c[i] * c[i] * d;
+        v1 += c[i + 1u] * c[i + 1u] * d;
+    }
+    const double *col = &ud[VPMS_UD_IDX(0u, i + 3u)];
+    for (size_t j = i + 3u; j < f->n; ++j) {
+        const double d = col[j], u0 = col[i], u1 = col[i + 1u], u2 = col[i + 2u];
+        v0 += u0 * u0 * d;
+        v1 += u1 * u1 * d;
+        v2 += u2 * u2 * d;
+        col += j + 1u;
+    }
+    v[0] = v0;
+    v[1] = v1;
+    v[2] = v2;
+}
+
 static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_t *rep)
 {
     const filt_t *f = &s->filt[which];
-    double d[N_MAX];
     memset(rep, 0, sizeof *rep);
     if (which == VPMS_IMU1 && !s->cfg.use_imu1) {
         return;
     }
-    (void)vpms_ud_cov_diag(&f->ud, d);
     const int i1 = (which == VPMS_IMU1);
     const int gs = i1 ? VPMS_EM1_GYRO_SYS : VPMS_EM2_GYRO_SYS;
     const int as = i1 ? VPMS_EM1_ACC_SYS : VPMS_EM2_ACC_SYS;
@@ -215,6 +248,13 @@ static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_
     const int ak = i1 ? VPMS_EM1_ACC_SCALE : VPMS_EM2_ACC_SCALE;
     const int xs = i1 ? VPMS_EM1_IS : VPMS_EM2_DS_SYS;
     const int open = (s->cfg.correction == VPMS_OPEN_LOOP);
+    double vg[3], va[3], vx[3], vt[3], vu[3], vr[3];
+    ud_var3(&f->ud, gs, vg);
+    ud_var3(&f->ud, as, va);
+    ud_var3(&f->ud, xs, vx);
+    ud_var3(&f->ud, VPMS_EM_THETA, vt);
+    ud_var3(&f->ud, VPMS_EM_DU, vu);
+    ud_var3(&f->ud, VPMS_EM_DR, vr);
     for (int k = 0; k < 3; ++k) {
         if (open) {
             rep->gyro_sys_rad_s[k] = f->dx[gs + k];
@@ -233,12 +273,12 @@ static void fill_report(const struct vpms_sys *s, int which, vpms_filter_report_
             rep->acc_scale[k] = f->est.acc_dk[k][k];
             rep->extra_sys_m[k] = i1 ? f->est.is_sys_m[k] : f->est.ds_sys_m[k];
         }
-        rep->gyro_sys_sigma[k] = sqrt(d[gs + k]);
-        rep->acc_sys_sigma[k] = sqrt(d[as + k]);
-        rep->extra_sys_sigma[k] = sqrt(d[xs + k]);
-        rep->theta_sigma_rad[k] = sqrt(d[VPMS_EM_THETA + k]);
-        rep->vel_sigma_mps[k] = sqrt(d[VPMS_EM_DU + k]);
-        rep->pos_sigma_m[k] = sqrt(d[VPMS_EM_DR + k]);
+        rep->gyro_sys_sigma[k] = sqrt(vg[k]);
+        rep->acc_sys_sigma[k] = sqrt(va[k]);
+        rep->extra_sys_sigma[k] = sqrt(vx[k]);
+        rep->theta_sigma_rad[k] = sqrt(vt[k]);
+        rep->vel_sigma_mps[k] = sqrt(vu[k]);
+        rep->pos_sigma_m[k] = sqrt(vr[k]);
         rep->innovation_m[k] = f->innov[k];
         rep->ins_pos_err_m[k] = open ? f->nav_dx[VPMS_EM_DR + k] : f->last_dr[k];
         rep->nis[k] = f->nis[k];

@@ -2,6 +2,7 @@
 #include "vpms/ud.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 /* ---- argument checks ------------------------------------------------------ */
@@ -25,6 +26,24 @@ static int all_finite(const double *x, size_t len)
         acc0 += x[i] - x[i];
     }
     return ((acc0 + acc1) + (acc2 + acc3)) == 0.0;
+}
+
+/* 1 when the sum of x[0..len) is finite: 0 whenever an element is not
+ * (NaN and infinities absorb), rarely also for huge finite ones (overflow). */
+static int finite_sum(const double *x, size_t len)
+{
+    double acc0 = 0.0, acc1 = 0.0, acc2 = 0.0, acc3 = 0.0;
+    size_t i = 0;
+    for (; i + 4u <= len; i += 4u) {
+        acc0 += x[i];
+        acc1 += x[i + 1u];
+        acc2 += x[i + 2u];
+        acc3 += x[i + 3u];
+    }
+    for (; i < len; ++i) {
+        acc0 += x[i];
+    }
+    return isfinite((acc0 + acc1) + (acc2 + acc3));
 }
 
 /* sum_{i < len} a[i] b[i], four partial sums (fixed order: host and target agree). */
@@ -267,10 +286,12 @@ vpms_status_t vpms_ud_check(const vpms_ud_t *f, size_t *bad_index)
     const size_t n = f->n;
     const double *ud = f->ud;
     /* Fast path: one branch-free sweep of the whole packed array (U and D are
-     * contiguous) and an O(n) sign test of D; ~2 flops per element. Only when
+     * contiguous) and an O(n) sign test of D; one add per element: a NaN or
+     * infinity makes the sum non-finite for good (an overflowing sum of
+     * finite elements only sends the check down the exact path). Only when
      * it fails does the column-by-column search below find the first bad
      * column (same result and order as checking every column in turn). */
-    int ok = all_finite(ud, VPMS_UD_PACKED_LEN(n));
+    int ok = finite_sum(ud, VPMS_UD_PACKED_LEN(n));
     for (size_t j = 0; j < n && ok; ++j) {
         ok = ud[VPMS_UD_IDX(j, j)] >= 0.0;
     }
@@ -818,21 +839,45 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
     double *ud = flt->ud;
     double alpha = r;
     double inv_alpha = 1.0 / r;
+    /* f = U^T h over h's nonzeros only (a measurement row touches a few
+     * states): a zero term adds +-0 to a sum that starts at +0, which changes
+     * nothing, so the sums below are those of the dense loop, bit for bit
+     * (each partial sum takes its indices in the same ascending order). */
+    uint8_t nz[VPMS_UD_MAX_N];
+    size_t nnz = 0, nq = 0; /* nz[0 .. nq): below the current column */
+    for (size_t i = 0; i < n && 2u * nnz <= n; ++i) { /* stops once too dense */
+        if (h[i] != 0.0) {
+            nz[nnz++] = (uint8_t)i;
+        }
+    }
+    const int sparse = 2u * nnz <= n; /* else the dense loops are faster (M7) */
     size_t j = 0;
     for (; j + 2u <= n; j += 2u) {
         double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
         double *restrict c1 = &ud[VPMS_UD_IDX(0u, j + 1u)];
-        double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0;
+        double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0; /* even, odd i (the dense pairs) */
         size_t i = 0;
-        for (; i + 2u <= j; i += 2u) { /* pairs: packed on the host */
-            a0 += h[i] * c0[i];
-            a1 += h[i + 1u] * c0[i + 1u];
-            b0 += h[i] * c1[i];
-            b1 += h[i + 1u] * c1[i + 1u];
-        }
-        if (i < j) {
-            a0 += h[i] * c0[i];
-            b0 += h[i] * c1[i];
+        if (sparse) {
+            while (nq < nnz && nz[nq] < j) {
+                ++nq;
+            }
+            for (size_t t = 0; t < nq; ++t) {
+                i = nz[t];
+                if (i & 1u) {
+                    a1 += h[i] * c0[i];
+                    b1 += h[i] * c1[i];
+                } else {
+                    a0 += h[i] * c0[i];
+                    b0 += h[i] * c1[i];
+                }
+            }
+        } else {
+            for (; i + 2u <= j; i += 2u) { /* pairs: packed on the host */
+                a0 += h[i] * c0[i];
+                a1 += h[i + 1u] * c0[i + 1u];
+                b0 += h[i] * c1[i];
+                b1 += h[i + 1u] * c1[i + 1u];
+            }
         }
         const double f0 = h[j] + (a0 + a1);
         const double f1 = h[j + 1u] + ((b0 + b1) + h[j] * c1[j]);
@@ -868,7 +913,23 @@ static double bierman(vpms_ud_t *flt, const double *restrict h, double r, double
     }
     if (j < n) { /* odd n: the last column alone */
         double *restrict c0 = &ud[VPMS_UD_IDX(0u, j)];
-        const double f0 = h[j] + dot(h, c0, j);
+        /* dot(h, c0, j) over the nonzeros: i into partial sum i % 4, the
+         * tail past the last group of four into the first */
+        double f0;
+        if (sparse) {
+            double s4[4] = {0.0, 0.0, 0.0, 0.0};
+            const size_t tail = j & ~(size_t)3u;
+            while (nq < nnz && nz[nq] < j) {
+                ++nq;
+            }
+            for (size_t t = 0; t < nq; ++t) {
+                const size_t i = nz[t];
+                s4[i < tail ? (i & 3u) : 0u] += h[i] * c0[i];
+            }
+            f0 = h[j] + ((s4[0] + s4[1]) + (s4[2] + s4[3]));
+        } else {
+            f0 = h[j] + dot(h, c0, j);
+        }
         const bcol_t p = bierman_col(&c0[j], f0, &alpha, &inv_alpha);
         size_t i = 0;
         for (; i + 2u <= j; i += 2u) {
@@ -910,6 +971,163 @@ vpms_status_t vpms_ud_update_scalar(vpms_ud_t *f, const double *h, double r, dou
     if (res != NULL) {
         res->alpha = alpha;
         res->nis = innov * innov / alpha;
+    }
+    return VPMS_OK;
+}
+
+/* vpms_ud_seq_innov's S += G D G^T, G = H U over the nonzero columns nz (hz:
+ * their m entries each): column k of G from the nonzero columns below k
+ * (U(k, k) = 1); columns left of the first nonzero one are 0. */
+static void seq_gdg(const vpms_ud_t *f, size_t m, const double *h, const uint8_t *nz,
+                           size_t nnz, const double *hz, double sm[VPMS_UD_MAX_M][VPMS_UD_MAX_M])
+{
+    const size_t n = f->n;
+    double g[VPMS_UD_MAX_M];
+    size_t q = 0; /* nz[0 .. q) < k */
+    for (size_t k = (nnz > 0u) ? nz[0] : n; k < n; ++k) {
+        const double *uk = &f->ud[VPMS_UD_IDX(0u, k)];
+        while (q < nnz && nz[q] < k) {
+            ++q;
+        }
+        for (size_t a = 0; a < m; ++a) {
+            g[a] = h[a * n + k];
+        }
+        for (size_t t = 0; t < q; ++t) {
+            const double u = uk[nz[t]];
+            const double *z = &hz[t * m];
+            for (size_t a = 0; a < m; ++a) {
+                g[a] += u * z[a];
+            }
+        }
+        const double d = uk[k];
+        for (size_t a = 0; a < m; ++a) {
+            const double da = d * g[a];
+            for (size_t b = a; b < m; ++b) {
+                sm[a][b] += da * g[b];
+            }
+        }
+    }
+}
+
+/* seq_gdg for m = 3 with the sums in registers (the gate of every position
+ * and attitude fix; same operations in the same order). */
+static void seq_gdg3(const vpms_ud_t *f, const double *h, const uint8_t *nz, size_t nnz,
+                     const double *hz, double sm[VPMS_UD_MAX_M][VPMS_UD_MAX_M])
+{
+    const size_t n = f->n;
+    double s00 = sm[0][0], s01 = sm[0][1], s02 = sm[0][2];
+    double s11 = sm[1][1], s12 = sm[1][2], s22 = sm[2][2];
+    size_t q = 0;
+    for (size_t k = (nnz > 0u) ? nz[0] : n; k < n; ++k) {
+        const double *uk = &f->ud[VPMS_UD_IDX(0u, k)];
+        while (q < nnz && nz[q] < k) {
+            ++q;
+        }
+        double g0 = h[k], g1 = h[n + k], g2 = h[2u * n + k];
+        const double *z = hz;
+        for (size_t t = 0; t < q; ++t, z += 3) {
+            const double u = uk[nz[t]];
+            g0 += u * z[0];
+            g1 += u * z[1];
+            g2 += u * z[2];
+        }
+        const double d = uk[k];
+        const double d0 = d * g0, d1 = d * g1, d2 = d * g2;
+        s00 += d0 * g0;
+        s01 += d0 * g1;
+        s02 += d0 * g2;
+        s11 += d1 * g1;
+        s12 += d1 * g2;
+        s22 += d2 * g2;
+    }
+    sm[0][0] = s00;
+    sm[0][1] = s01;
+    sm[0][2] = s02;
+    sm[1][1] = s11;
+    sm[1][2] = s12;
+    sm[2][2] = s22;
+}
+
+vpms_status_t vpms_ud_seq_innov(const vpms_ud_t *f, size_t m, const double *h, const double *r,
+                                const double *nu, double *e_out, double *alpha_out,
+                                double *work, size_t work_len)
+{
+    vpms_status_t st = check_filter(f);
+    if (st != VPMS_OK) {
+        return st;
+    }
+    if (h == NULL || r == NULL || nu == NULL || e_out == NULL || alpha_out == NULL || work == NULL) {
+        return VPMS_E_NULL;
+    }
+    const size_t n = f->n;
+    if (m == 0u || m > (size_t)VPMS_UD_MAX_M || work_len < m * n) {
+        return VPMS_E_SIZE;
+    }
+    if (!all_finite(h, m * n) || !all_finite(r, m) || !all_finite(nu, m)) {
+        return VPMS_E_NONFINITE;
+    }
+    for (size_t a = 0; a < m; ++a) {
+        if (!(r[a] > 0.0)) {
+            return VPMS_E_RANGE;
+        }
+    }
+    /* the columns where a row is nonzero, their m entries contiguous in work */
+    uint8_t nz[VPMS_UD_MAX_N];
+    size_t nnz = 0;
+    for (size_t j = 0; j < n; ++j) {
+        int any = 0;
+        for (size_t a = 0; a < m; ++a) {
+            any |= (h[a * n + j] != 0.0);
+        }
+        if (any) {
+            for (size_t a = 0; a < m; ++a) {
+                work[nnz * m + a] = h[a * n + j];
+            }
+            nz[nnz++] = (uint8_t)j;
+        }
+    }
+    /* S = G D G^T + diag(r) */
+    double sm[VPMS_UD_MAX_M][VPMS_UD_MAX_M];
+    for (size_t a = 0; a < m; ++a) {
+        for (size_t b = 0; b < m; ++b) {
+            sm[a][b] = (a == b) ? r[a] : 0.0;
+        }
+    }
+    if (m == 3u) {
+        seq_gdg3(f, h, nz, nnz, work, sm);
+    } else {
+        seq_gdg(f, m, h, nz, nnz, work, sm);
+    }
+    /* S = L diag(alpha) L^T: sm's lower triangle receives L, its upper the
+     * unscaled columns C(k, i) = L(k, i) alpha_i */
+    double alpha[VPMS_UD_MAX_M], e[VPMS_UD_MAX_M];
+    for (size_t i = 0; i < m; ++i) {
+        for (size_t k = i; k < m; ++k) {
+            double t = sm[i][k];
+            for (size_t j = 0; j < i; ++j) {
+                t -= sm[k][j] * sm[j][i];
+            }
+            if (k == i) {
+                if (!(t > 0.0) || !isfinite(t)) {
+                    return VPMS_E_NOT_POSDEF; /* rounding only: alpha_i >= r_i > 0 */
+                }
+                alpha[i] = t;
+            } else {
+                sm[i][k] = t;
+                sm[k][i] = t / alpha[i];
+            }
+        }
+    }
+    for (size_t i = 0; i < m; ++i) {
+        double t = nu[i];
+        for (size_t j = 0; j < i; ++j) {
+            t -= sm[i][j] * e[j];
+        }
+        e[i] = t;
+    }
+    for (size_t i = 0; i < m; ++i) {
+        e_out[i] = e[i];
+        alpha_out[i] = alpha[i];
     }
     return VPMS_OK;
 }
