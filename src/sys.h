@@ -387,10 +387,14 @@ uint32_t sys_integrity_flags(struct vpms_sys *s, int64_t t_us, int have_base);
 void sys_epoch_outputs(struct vpms_sys *s);
 /* The outputs of tick k at t (eq. 8.2, the high-pass); out may be NULL (the
  * high-pass still runs). */
-void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out);
+/* ... also this tick's dynamic displacement (body1, m) and whether it is valid,
+ * for the modal tracker (fed by the caller, tick: the tracker's solve must not
+ * stack on sys_outputs' frame). */
+void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out,
+                 double dyn_out[3], int *valid_out);
 
 /* ---- sys_modal.c: the attached modal tracker ---- */
-/* 1 kHz context, from sys_outputs: this tick's dynamic displacement (body1, m),
+/* 1 kHz context, after sys_outputs: this tick's dynamic displacement (body1, m),
  * fed to the tracker when valid. */
 void sys_modal_feed(struct vpms_sys *s, const double dyn[3], int valid);
 /* 1 kHz context, after the outputs: the solve when inline (vpms_step), the

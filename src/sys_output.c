@@ -367,7 +367,8 @@ static void rel_outputs(const struct vpms_sys *s, const double w[3], const doubl
     }
 }
 
-void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out)
+void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms_output_t *out,
+                 double dyn_out[3], int *valid_out)
 {
     nav_t b, t;
     const int have_base = base_of(s, &s->mech[VPMS_IMU1], &s->ns, s->ns_rate_ecef, s->have_ns, t_us, &b);
@@ -389,7 +390,8 @@ void sys_outputs(struct vpms_sys *s, uint64_t k, int64_t t_us, int updated, vpms
     double w1[3], dw1[3];
     base_rate(s, &b, have_base, w1, dw1);
     const uint32_t flags = sys_integrity_flags(s, t_us, have_base);
-    sys_modal_feed(s, dyn, flags == 0u);
+    vpms_v3_copy(dyn, dyn_out);
+    *valid_out = flags == 0u;
     if (out == NULL) {
         return;
     }

@@ -80,7 +80,10 @@ static vpms_status_t tick(struct vpms_sys *s, vpms_output_t *out, int inline_epo
             }
         }
     }
-    sys_outputs(s, k, t_us, updated, out);
+    double dyn[3];
+    int dyn_valid = 0;
+    sys_outputs(s, k, t_us, updated, out, dyn, &dyn_valid);
+    sys_modal_feed(s, dyn, dyn_valid);
     sys_modal_tick(s, out, inline_epoch);
     s->tick = k + 1u;
     return worst;
