@@ -146,9 +146,14 @@ demo: deps
 	$(BUILD)/vpms-sim --scenario paper --seed 1 --duration 300 --runs 1 --correction closed --out $(DEMO_OUT)
 	$(PYTHON) tools/plot_sim.py $(DEMO_OUT)
 	@echo "demo: plots like the paper's Figs. 2-5 in $(DEMO_OUT)/fig*.png; data in $(DEMO_OUT)/errors.csv, $(DEMO_OUT)/estimates.csv, $(DEMO_OUT)/summary.json"
-	@echo "demo: the flight preset with the modal tracker attached (issue 14), 300 s:"
-	@$(BUILD)/vpms-sim --scenario flight --seed 1 --duration 300 --quiet --out $(DEMO_OUT)/flight | sed -n '/^modal tracker/,/^$$/p'
+	@echo "demo: the flight preset (issue 12) with the modal tracker attached (issue 14), 300 s:"
+	@mkdir -p $(DEMO_OUT)/flight
+	@$(BUILD)/vpms-sim --scenario flight --seed 1 --duration 300 --quiet --out $(DEMO_OUT)/flight > $(DEMO_OUT)/flight/run.txt
+	@sed -n '/^vpms-sim: scenario/,/^NEES mean/p' $(DEMO_OUT)/flight/run.txt
+	@sed -n '/^modal tracker/,/^$$/p' $(DEMO_OUT)/flight/run.txt
+	@$(PYTHON) tools/plot_sim.py $(DEMO_OUT)/flight
 	@$(PYTHON) tools/plot_modal.py $(DEMO_OUT)/flight/modes.csv
+	@echo "demo: flight plots in $(DEMO_OUT)/flight/fig*.png, the whole report in $(DEMO_OUT)/flight/run.txt"
 	@echo "demo: modal data in $(DEMO_OUT)/flight/modes.csv, $(DEMO_OUT)/flight/modes.png and the \"modes\" of $(DEMO_OUT)/flight/summary.json"
 
 # Monte Carlo of the issue's targets (20 runs each).
