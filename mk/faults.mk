@@ -17,7 +17,7 @@ $(FAULTS_GEN): include/vpms/vpms.h tools/faults/out-fields.sh
 	@mkdir -p $(@D)
 	sh tools/faults/out-fields.sh include/vpms/vpms.h > $@.tmp && mv $@.tmp $@
 
-$(BUILD)/vpms-faults: tools/faults/vpms-faults.c $(FAULTS_GEN) $(SIMLIB) $(LIB) $(HDRS) tools/sim/fault.h tools/sim/run.h
+$(BUILD)/vpms-faults: tools/faults/vpms-faults.c $(FAULTS_GEN) $(SIMLIB) $(LIB) $(HDRS) tools/sim/fault.h tools/sim/run.h tools/sim/judge.h
 	$(CC) $(HOST_WARN) $(CFLAGS) $(HOST_CPPFLAGS) -I$(BUILD)/faults $< -o $@ $(SIMLIB) $(LIB) $(LDLIBS_HOST)
 
 all: $(BUILD)/vpms-faults

@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "vpms/vpms.h"
+#include "sim/judge.h"
 #include "sim/scenario.h"
 #include "sim/sim_port.h"
 
@@ -213,8 +214,8 @@ typedef struct {
     long n_viol;             /* epochs valid while |error| > 5 sigma on an axis */
     double max_err[3];       /* |disp error| from t0 to anchor + 35 s */
     double rms_after[3];     /* disp error RMS over [anchor + 25, anchor + 35] s */
-    double rec_s;            /* last invalid epoch after the anchor, s after it (0: none) */
-    int valid_after;         /* valid over all of [anchor + 30, anchor + 35] s */
+    double rec_s;            /* recovery after the anchor (sim/judge.h), s; -1 never */
+    int valid_after;         /* available (sim/judge.h) over all of [anchor + 30, anchor + 35] s */
     uint32_t flags_seen;     /* every integrity flag raised from t0 on */
     vpms_output_t last;      /* the last output (counters) */
     double sig_max;          /* largest disp sigma seen from t0 on */
@@ -222,11 +223,14 @@ typedef struct {
 } res_t;
 
 static int g_trace; /* VPMS_FAULT_TRACE: print the run's error history */
-/* the fault-free run's displacement errors per epoch (campaign reference) */
-#define REF_MAX_EPOCHS 20001
-static double g_ref_err[REF_MAX_EPOCHS][3];
-static long g_ref_n;
-static int g_store_ref;
+/* per-epoch traces (sim/judge.h): the last fault-free run (the reference of
+ * the fault runs after it: same preset, seed and length) and the last fault run */
+#define MAX_EPOCHS 20001
+static sim_judge_upd_t g_ref_tr[MAX_EPOCHS], g_run_tr[MAX_EPOCHS];
+static size_t g_ref_n, g_run_n;
+static const sim_preset_t *g_ref_preset;
+static uint64_t g_ref_seed;
+static double g_ref_dur;
 static vpms_t g_sys;
 static sim_scenario_t g_sc;
 static sim_port_t g_port;
@@ -282,29 +286,27 @@ static vpms_status_t run_case(const sim_preset_t *p, uint64_t seed, const fault_
         }
         const double t = (double)t_us * 1e-6;
         double e[3];
-        int over5 = 0;
-        const long ep = (long)(k / (int64_t)p->filter_divisor);
-        for (int i = 0; i < 3; ++i) {
-            e[i] = out.disp_body1_m[i] - tr.disp_body1_m[i];
-            if (g_store_ref && ep < REF_MAX_EPOCHS) {
-                g_ref_err[ep][i] = e[i];
-                g_ref_n = ep + 1;
-            }
-            if (!isfinite(e[i]) || !isfinite(out.disp_sigma_m[i]) || !isfinite(out.vel_body1_mps[i])) {
-                r->finite = 0;
-            }
-            over5 |= !(fabs(e[i]) <= 5.0 * out.disp_sigma_m[i]);
+        const size_t ep = (size_t)(k / (int64_t)p->filter_divisor);
+        if (ep >= MAX_EPOCHS) {
+            return VPMS_E_FULL;
         }
-        if (out.valid && over5) {
+        sim_judge_upd_t *ju = (f->kind == F_NONE) ? &g_ref_tr[ep] : &g_run_tr[ep];
+        sim_judge_record(&out, tr.disp_body1_m, ju);
+        *(f->kind == F_NONE ? &g_ref_n : &g_run_n) = ep + 1;
+        for (int i = 0; i < 3; ++i) {
+            e[i] = ju->e_m[i];
+        }
+        r->finite &= ju->finite;
+        if (sim_judge_valid(ju) && sim_judge_wrong(ju)) {
             r->n_viol++;
             if (g_trace) {
                 printf("VIOLATION t %.2f e %.4f %.4f %.4f sig %.4f %.4f %.4f\n", t, e[0], e[1], e[2],
                        out.disp_sigma_m[0], out.disp_sigma_m[1], out.disp_sigma_m[2]);
             }
         }
-        /* valid but for SUSPECT (a single epoch's innovation test): the
-         * recovery figures; SUSPECT epochs are counted as lost availability */
-        const int valid_nosus = (out.integrity & ~(uint32_t)VPMS_INV_SUSPECT) == 0u;
+        /* valid but for SUSPECT (a single epoch's innovation test): "valid
+         * again"; SUSPECT epochs are counted as lost availability */
+        const int valid_nosus = sim_judge_available(ju);
         if ((out.integrity & VPMS_INV_SUSPECT) && t >= 5.0) {
             r->n_suspect++;
         }
@@ -326,9 +328,6 @@ static vpms_status_t run_case(const sim_preset_t *p, uint64_t seed, const fault_
                 r->max_err[i] = fmax(r->max_err[i], fabs(e[i]));
                 r->sig_max = fmax(r->sig_max, out.disp_sigma_m[i]);
             }
-            if (!valid_nosus && t >= anchor) {
-                r->rec_s = t - anchor;
-            }
         }
         if (t >= anchor + 25.0 && t <= anchor + 35.0) {
             for (int i = 0; i < 3; ++i) {
@@ -342,6 +341,17 @@ static vpms_status_t run_case(const sim_preset_t *p, uint64_t seed, const fault_
     }
     for (int i = 0; i < 3; ++i) {
         r->rms_after[i] = sqrt(ss[i] / (double)(n_after > 0 ? n_after : 1));
+    }
+    if (f->kind == F_NONE) {
+        g_ref_preset = p;
+        g_ref_seed = seed;
+        g_ref_dur = dur_s;
+    } else if (g_ref_preset == p && g_ref_seed == seed && g_ref_dur == dur_s) {
+        double g[3];
+        sim_judge_global_bound(g_ref_tr, g_ref_n, f->t0_s, g);
+        r->rec_s = sim_judge_recovery_s(g_run_tr, g_run_n, g_ref_tr, g_ref_n, g, anchor);
+    } else {
+        r->rec_s = NAN; /* no reference run of this preset and seed before it */
     }
     r->last = out;
     return VPMS_OK;
@@ -390,24 +400,33 @@ static const res_t *ref_run(void)
     return &g_ref;
 }
 
-/* fault-free reference runs, same seed, one per window (anchor) */
-#define N_REF 8
-static res_t g_refs[N_REF];
-static double g_ref_anchor[N_REF];
-static int g_n_ref;
+/* RMS of the reference trace's errors over [t0, t1] s. */
+static void ref_rms(double t0, double t1, double rms[3])
+{
+    double ss[3] = {0.0, 0.0, 0.0};
+    long n = 0;
+    for (size_t k = 0; k < g_ref_n; ++k) {
+        if (g_ref_tr[k].t_s >= t0 - 1e-9 && g_ref_tr[k].t_s <= t1 + 1e-9) {
+            for (int i = 0; i < 3; ++i) {
+                ss[i] += g_ref_tr[k].e_m[i] * g_ref_tr[k].e_m[i];
+            }
+            ++n;
+        }
+    }
+    for (int i = 0; i < 3; ++i) {
+        rms[i] = sqrt(ss[i] / (double)(n > 0 ? n : 1));
+    }
+}
+
+/* The fault-free run's figures over the window of this anchor (rms_after). */
+static res_t g_ref_win;
 
 static const res_t *ref_for(double anchor)
 {
-    for (int i = 0; i < g_n_ref; ++i) {
-        if (g_ref_anchor[i] == anchor) {
-            return &g_refs[i];
-        }
-    }
-    assert_true(g_n_ref < N_REF);
-    const fault_t none = {F_NONE, anchor, 0.0, 0.0};
-    assert_int_equal(run_case(&sim_preset_paper, 1, &none, T_RUN, &g_refs[g_n_ref]), VPMS_OK);
-    g_ref_anchor[g_n_ref] = anchor;
-    return &g_refs[g_n_ref++];
+    (void)ref_run(); /* its trace is the reference of the paper, seed 1 runs */
+    g_ref_win = g_ref;
+    ref_rms(anchor + 25.0, anchor + 35.0, g_ref_win.rms_after);
+    return &g_ref_win;
 }
 
 static void check_fault(fkind_t kind, double dur, double arg)
@@ -617,22 +636,6 @@ static void test_config_fields(void **state)
 
 /* ---- the campaign (VPMS_FAULT_CAMPAIGN=N) ---------------------------------- */
 
-/* RMS of the stored reference errors over [t0, t1] s (epochs of period dt). */
-static void ref_rms(double t0, double t1, double dt, double rms[3])
-{
-    double ss[3] = {0.0, 0.0, 0.0};
-    long n = 0;
-    for (long ep = (long)ceil(t0 / dt - 1e-6); ep <= (long)floor(t1 / dt + 1e-6) && ep < g_ref_n; ++ep) {
-        for (int i = 0; i < 3; ++i) {
-            ss[i] += g_ref_err[ep][i] * g_ref_err[ep][i];
-        }
-        ++n;
-    }
-    for (int i = 0; i < 3; ++i) {
-        rms[i] = sqrt(ss[i] / (double)(n > 0 ? n : 1));
-    }
-}
-
 #define C_T0 60.0
 #define C_RUN 100.0
 static const fault_t g_cases[] = {
@@ -669,17 +672,13 @@ static int campaign(int nseeds)
         for (size_t c = 0; c < N_CASES; ++c) {
             agg[c].valid = agg[c].fin = agg[c].vis = agg[c].ok = 1;
         }
-        const double dt = (double)presets[pi]->filter_divisor / (double)presets[pi]->imu_rate_hz;
         for (int sd = 1; sd <= nseeds; ++sd) {
             res_t ref;
             const fault_t none = {F_NONE, C_T0, 0.0, 0.0};
-            g_store_ref = 1;
-            g_ref_n = 0;
             if (run_case(presets[pi], (uint64_t)sd, &none, C_RUN, &ref) != VPMS_OK) {
                 printf("run failed\n");
                 return 1;
             }
-            g_store_ref = 0;
             for (size_t c = 0; c < N_CASES; ++c) {
                 if (only != NULL && atoi(only) != (int)c) {
                     continue;
@@ -692,7 +691,7 @@ static int campaign(int nseeds)
                     printf("run failed\n");
                     return 1;
                 }
-                ref_rms(anchor_s(f) + 25.0, anchor_s(f) + 35.0, dt, rr);
+                ref_rms(anchor_s(f) + 25.0, anchor_s(f) + 35.0, rr);
                 if (getenv("VPMS_FAULT_SEEDS") != NULL) {
                     printf("  %s seed %d: after %.4f %.4f %.4f ref %.4f %.4f %.4f rec %.2f viol %ld\n",
                            kind_name[f->kind], sd, r.rms_after[0], r.rms_after[1], r.rms_after[2], rr[0], rr[1],

@@ -7,30 +7,26 @@
  *
  * For every preset and seed: one fault-free reference run, then one run per
  * fault of the matrix (the same seed: identical sensor errors and motion; the
- * fault is the only difference). Per fault run, at every filter update:
- * e = output disp_body1 - truth (total displacement, IMU1 axes), the output's
- * sigma and validity. Figures (per axis, then the worst axis):
- *   bound(t)   2 x the fault-free RMS: 2 x max(RMS of the reference run's e over [T0, end],
- *              RMS of the reference's e over the 1 s ending at t). The second term keeps
- *              the reference itself within its bound where its error drifts (a slowly
- *              varying DS-bias error of a few mm on one axis exceeds 2 x its RMS at times)
+ * fault is the only difference). Per fault run, at every filter update: the
+ * output's displacement error, sigma and integrity bits (tools/sim/judge.h: the
+ * definitions of wrong, valid, available, bound(t) and recovery, shared with
+ * test/test_faults.c). Figures (per axis, then the worst axis):
  *   max_during max |e| over [T0, T0+DUR] (lasting kinds: [T0, end])
  *   err30      RMS of e over the 1 s ending at anchor + 30 s (anchor = T0+DUR, or T0
  *              for a lasting kind), against bound(anchor + 30 s)
- *   recovery   first time after the anchor from which the 1 s RMS of e stays within
- *              bound(t) on every axis up to the end of the run (-1: never)
- *   wrong_valid updates flagged valid while |e| > 5 sigma on some axis (whole run;
- *              today there is no validity flag: every output counts as valid)
+ *   recovery   sim_judge_recovery_s: from the anchor until every later update is
+ *              available (valid but for SUSPECT) and within bound(t) (-1: never)
+ *   wrong_valid updates flagged valid while wrong (|e| > 5 sigma on some axis; whole run)
  *   counters   end-of-run health of the fault run minus the reference run's;
- *              flags = bits of the output's flag member seen (tools/faults/out-fields.sh)
+ *              flags = integrity bits seen
  * Rules (issue 10, "Done when"), per seed:
  *   finite     every output value finite
  *   integrity  wrong_valid == 0
  *   accuracy   err30 <= bound on every axis
- *   valid30    the output is valid at anchor + 30 s
+ *   valid30    the output is available at anchor + 30 s
  *   recovery5  IMU gaps/NaN of <= 0.5 s: recovery <= 5 s
  *   counted    the fault shows in a counter (non-"accepted" health counter or step status
- *              different from the reference) or in a flag bit the reference never raised
+ *              different from the reference) or in an integrity bit the reference never raised
  * Default mode asserts only finite and counted (what today's code meets) and REPORTS the
  * rest; --strict (or FAULTS_STRICT=1) asserts every rule. The fault-free row ("none")
  * is checked against the same rules except counted, so the criteria are attainable.
@@ -47,6 +43,7 @@
 
 #include "sim/cli.h"
 #include "sim/fault.h"
+#include "sim/judge.h"
 #include "sim/run.h"
 #include "out_fields.h"
 
@@ -80,15 +77,7 @@ typedef struct {
 } mrow_t;
 
 typedef struct {
-    double t;
-    double e[3], sig[3];
-    int valid;
-    int finite;
-    uint64_t flags;
-} upd_t;
-
-typedef struct {
-    upd_t *u;
+    sim_judge_upd_t *u;
     size_t n, cap;
     int oom;
 } trace_t;
@@ -121,7 +110,7 @@ static void on_update(void *ctx, unsigned run, const vpms_output_t *out, const s
     (void)st;
     if (t->n == t->cap) {
         size_t nc = t->cap ? 2 * t->cap : 32768;
-        upd_t *nu = realloc(t->u, nc * sizeof *nu);
+        sim_judge_upd_t *nu = realloc(t->u, nc * sizeof *nu);
         if (nu == NULL) {
             t->oom = 1;
             return;
@@ -129,23 +118,7 @@ static void on_update(void *ctx, unsigned run, const vpms_output_t *out, const s
         t->u = nu;
         t->cap = nc;
     }
-    upd_t *u = &t->u[t->n++];
-    u->t = (double)out->t_us * 1e-6;
-    int fin = 1;
-    for (int i = 0; i < 3; ++i) {
-        u->e[i] = out->disp_body1_m[i] - tr->disp_body1_m[i];
-        u->sig[i] = out->disp_sigma_m[i];
-        fin &= isfinite(out->disp_body1_m[i]) && isfinite(out->vel_body1_mps[i]) &&
-               isfinite(out->acc_body1_mps2[i]) && isfinite(out->dyn_disp_body1_m[i]) &&
-               isfinite(out->disp_sigma_m[i]) && isfinite(out->vel_sigma_mps[i]) &&
-               isfinite(out->acc_sigma_mps2[i]);
-        if (!isfinite(u->e[i])) {
-            u->e[i] = INFINITY;
-        }
-    }
-    u->finite = fin;
-    u->valid = FAULTS_VALID(out) ? 1 : 0;
-    u->flags = FAULTS_FLAGS(out);
+    sim_judge_record(out, tr->disp_body1_m, &t->u[t->n++]);
 }
 
 typedef struct {
@@ -180,27 +153,6 @@ static vpms_status_t run_one(const opts_t *o, const sim_preset_t *p, unsigned se
     return (st == VPMS_OK && tr->oom) ? VPMS_E_FULL : st;
 }
 
-/* RMS of axis i over the updates in (t - 1 s, t], t = u[k].t */
-static double rms1s(const trace_t *tr, size_t k, int i)
-{
-    double s = 0.0;
-    size_t n = 0;
-    for (size_t j = k + 1; j-- > 0 && tr->u[j].t > tr->u[k].t - 1.0 + 1e-9;) {
-        s += tr->u[j].e[i] * tr->u[j].e[i];
-        ++n;
-    }
-    return n ? sqrt(s / (double)n) : INFINITY;
-}
-
-/* bound(t) at update k (the reference has the same update grid as every fault run) */
-static double bound_at(const trace_t *ref, const double gbound[3], size_t k, int i)
-{
-    if (k >= ref->n) {
-        return gbound[i];
-    }
-    return fmax(gbound[i], 2.0 * rms1s(ref, k, i));
-}
-
 static void evaluate(const opts_t *o, const mrow_t *row, const trace_t *ref,
                      const sim_run_result_t *rref, const trace_t *tr, const sim_run_result_t *r,
                      fres_t *out)
@@ -210,21 +162,8 @@ static void evaluate(const opts_t *o, const mrow_t *row, const trace_t *ref,
     const double during_end = row->none ? anchor
                               : sim_fault_lasting(row->f.kind) ? o->duration_s
                                                                : row->f.t0_s + row->f.dur_s;
-    /* bound from the reference */
-    double s2[3] = { 0, 0, 0 };
-    size_t nr = 0;
-    for (size_t k = 0; k < ref->n; ++k) {
-        if (ref->u[k].t >= t0 - 1e-9) {
-            for (int i = 0; i < 3; ++i) {
-                s2[i] += ref->u[k].e[i] * ref->u[k].e[i];
-            }
-            ++nr;
-        }
-    }
     double gbound[3];
-    for (int i = 0; i < 3; ++i) {
-        gbound[i] = 2.0 * sqrt(s2[i] / (double)(nr ? nr : 1));
-    }
+    sim_judge_global_bound(ref->u, ref->n, t0, gbound);
     out->finite = 1;
     out->max_during = 0.0;
     out->wrong_valid = 0;
@@ -233,59 +172,40 @@ static void evaluate(const opts_t *o, const mrow_t *row, const trace_t *ref,
     out->n_upd = (uint32_t)tr->n;
     size_t k30 = tr->n ? tr->n - 1 : 0;
     for (size_t k = 0; k < tr->n; ++k) {
-        const upd_t *u = &tr->u[k];
+        const sim_judge_upd_t *u = &tr->u[k];
         out->finite &= u->finite;
-        out->flags_seen |= u->flags;
-        if (u->t >= t0 - 1e-9 && u->t <= during_end + 1e-9) {
+        out->flags_seen |= u->integrity;
+        if (u->t_s >= t0 - 1e-9 && u->t_s <= during_end + 1e-9) {
             for (int i = 0; i < 3; ++i) {
-                out->max_during = fmax(out->max_during, fabs(u->e[i]));
+                out->max_during = fmax(out->max_during, fabs(u->e_m[i]));
             }
         }
-        int wrong = !u->finite;
-        for (int i = 0; i < 3; ++i) {
-            wrong |= !(fabs(u->e[i]) <= 5.0 * u->sig[i]);
-        }
-        if (u->valid && wrong) {
+        if (sim_judge_valid(u) && sim_judge_wrong(u)) {
             if (out->wrong_valid == 0u) {
-                out->first_wrong_valid_t = u->t;
+                out->first_wrong_valid_t = u->t_s;
             }
             ++out->wrong_valid;
         }
-        if (u->t <= anchor + 30.0 + 1e-9) {
+        if (u->t_s <= anchor + 30.0 + 1e-9) {
             k30 = k;
         }
     }
     out->flags_ref = 0;
     out->wrong_valid_ref = 0;
     for (size_t k = 0; k < ref->n; ++k) {
-        const upd_t *u = &ref->u[k];
-        out->flags_ref |= u->flags;
-        int wrong = !u->finite;
-        for (int i = 0; i < 3; ++i) {
-            wrong |= !(fabs(u->e[i]) <= 5.0 * u->sig[i]);
-        }
-        out->wrong_valid_ref += (u->valid && wrong) ? 1u : 0u;
+        const sim_judge_upd_t *u = &ref->u[k];
+        out->flags_ref |= u->integrity;
+        out->wrong_valid_ref += (sim_judge_valid(u) && sim_judge_wrong(u)) ? 1u : 0u;
     }
     out->err30_ratio = 0.0;
     for (int i = 0; i < 3; ++i) {
-        out->bound[i] = bound_at(ref, gbound, k30, i);
-        out->err30[i] = tr->n ? rms1s(tr, k30, i) : INFINITY;
+        out->bound[i] = sim_judge_bound(ref->u, ref->n, gbound, k30, i);
+        out->err30[i] = tr->n ? sim_judge_rms1s(tr->u, k30, i) : INFINITY;
         const double ratio = out->bound[i] > 0.0 ? out->err30[i] / out->bound[i] : INFINITY;
         out->err30_ratio = fmax(out->err30_ratio, isnan(ratio) ? INFINITY : ratio);
     }
-    out->valid30 = tr->n ? tr->u[k30].valid : 0;
-    /* recovery: last update after the anchor that is out of bound */
-    out->recovery_s = 0.0;
-    for (size_t k = tr->n; k-- > 0 && tr->u[k].t >= anchor - 1e-9;) {
-        int bad = 0;
-        for (int i = 0; i < 3; ++i) {
-            bad |= !(rms1s(tr, k, i) <= bound_at(ref, gbound, k, i));
-        }
-        if (bad) {
-            out->recovery_s = (k + 1 < tr->n) ? tr->u[k + 1].t - anchor : -1.0;
-            break;
-        }
-    }
+    out->valid30 = tr->n ? sim_judge_available(&tr->u[k30]) : 0;
+    out->recovery_s = sim_judge_recovery_s(tr->u, tr->n, ref->u, ref->n, gbound, anchor);
     out->step_errors = r->step_errors;
     out->step_errors_ref = rref->step_errors;
     out->first_error = (int)r->first_error;
@@ -613,8 +533,7 @@ int main(int argc, char **argv)
     printf("\nvpms-faults: %u seed(s) from %u, %g s runs, faults at %g s; total displacement error "
            "e (IMU1 axes) vs the fault-free run of the same seed\n",
            o.seeds, o.seed0, o.duration_s, o.t0_s);
-    printf("validity read from: %s; flags from: %s; asserted rules: %s\n", FAULTS_VALID_NAME,
-           FAULTS_FLAGS_NAME, o.strict ? "all (strict)" : "finite, counted (report mode; FAULTS_STRICT=1 for all)");
+    printf("asserted rules: %s\n", o.strict ? "all (strict)" : "finite, counted (report mode; FAULTS_STRICT=1 for all)");
     printf("%-8s %-27s %11s %11s %8s %9s %9s  %-22s %s\n", "preset", "fault", "maxdur(m)",
            "err30(m)", "/bound", "recov(s)", "wrongval", "rules broken (any seed)", "counters (seed 1, vs fault-free)");
     FILE *js = o.json ? fopen(o.json, "w") : NULL;
@@ -625,8 +544,7 @@ int main(int argc, char **argv)
     if (js) {
         fprintf(js, "{\n  \"seeds\": %u, \"seed0\": %u, \"duration_s\": %g, \"t0_s\": %g,\n", o.seeds,
                 o.seed0, o.duration_s, o.t0_s);
-        fprintf(js, "  \"validity_from\": \"%s\", \"flags_from\": \"%s\", \"strict\": %d,\n",
-                FAULTS_VALID_NAME, FAULTS_FLAGS_NAME, o.strict);
+        fprintf(js, "  \"strict\": %d,\n", o.strict);
         fprintf(js, "  \"rows\": [\n");
     }
     int first_js = 1;
