@@ -109,6 +109,10 @@ typedef struct {
     double mean[6], var[6];    /* running mean / variance of (w, f) samples, body */
     double dev[6], dev_var[6]; /* leaky integral of (sample - mean) and its running variance:
                                   the vibration angle / velocity about the mean */
+    double prev[6], d1[6];     /* the last sample and its first difference (per tick) */
+    double d2_var[6];          /* running mean square of the second difference */
+    double sw_sig[6];          /* sigma of the extrapolated part of a coast, once on the mean */
+    uint32_t on_mean;          /* axes (bit k) of this coast mechanised with the mean */
     uint32_t n;                /* samples in the statistics (saturates) */
     double last[6];            /* values of the last sample that passed the value checks */
     int have_last;

@@ -2,23 +2,40 @@
  * Fault handling and integrity (issue 10).
  *
  * Coasting. A tick without a valid IMU sample (missing, non-finite, stuck,
- * mis-stamped) is mechanised with the running mean of that IMU's recent
- * samples: on a vibrating wing the mean is what the vibration is zero-mean
- * about, so the coasted error is the integral of the vibration about its mean
- * (bounded by the vibration's own amplitude), where holding the last sample
- * integrates one phase of it for the whole gap (0.29 rad after 0.5 s). What
- * that can be wrong by, after a coast of t = c T (tick c):
- *   V(t) = min(var t^2, 4 dev_var) + (var / N) t^2
- * per axis: var is the running variance of the samples about the mean (the
- * coherent worst case, a rate keeping its sign), capped by 4x the running
- * variance of their leaky integral about it (the vibration's own angle or
- * velocity: a sinusoid's amplitude is sqrt(2) sigma), plus the error of the
- * mean itself (N samples in its window) integrated. Each coasted tick adds
- * V(cT) - V((c-1)T) to the attitude (gyro) or velocity (accelerometer)
- * variance through the white-noise Q1 of the next time update (the filter's
- * Phi carries it into position). Measured on the paper preset (test_faults):
- * the coherent term alone over a 5 s gap left the attitude so uncertain that
- * the re-convergence shifted the along-wing output by 3-5 mm for 30 s.
+ * mis-stamped) is mechanised first with the last sample extrapolated along its
+ * last first difference, then, from the tick at which that could be wrong by
+ * as much as the mean, with the running mean of the IMU's recent samples. The
+ * extrapolation is what a short gap needs: after 10 ms of the wing tip's
+ * 4-7 Hz vibration it is wrong by ~1e-4 rad where the mean is wrong by the
+ * vibration rate times the gap (~6e-3 rad), which the DS then has to re-teach
+ * the weakly observable attitude for ~10 s (measured: tools/faults, paper
+ * preset). On a vibrating wing the mean is what the vibration is zero-mean
+ * about, so a long coast's error is the integral of the vibration about its
+ * mean (bounded by the vibration's own amplitude), where holding the last
+ * sample integrates one phase of it for the whole gap (0.29 rad after 0.5 s).
+ * What the choice can be wrong by, after a coast of t = c T (tick c), per axis:
+ *   extrapolated: V_x(c) = d2 T^2 ((c^3/6 + c^2/4)^2 + c^4/12 + c^2/6)
+ * d2 the running mean square of the second difference of the samples (the
+ * rate's curvature over a tick, T^2 x'', plus 6 sample noise variances): the
+ * Taylor remainder x'' t^3/6 and the lag of the backward difference
+ * x'' T t^2/4 (x'' at its RMS, as var is below), the difference's noise
+ * (sqrt(2) sigma_n t^2 / 2T) and the held sample's (sigma_n t),
+ * sigma_n^2 <= d2/6. The Taylor form holds while the gap is short against the
+ * vibration's period: the mean takes over once 4 V_x (x'' at twice its RMS,
+ * above a sinusoid's peak) reaches V_m (7.3 Hz: after ~37 ms);
+ *   mean:  V_m(t) = min(var t^2, 4 dev_var) + (var / N) t^2
+ * var is the running variance of the samples about the mean (the coherent
+ * worst case, a rate keeping its sign), capped by 4x the running variance of
+ * their leaky integral about it (the vibration's own angle or velocity: a
+ * sinusoid's amplitude is sqrt(2) sigma), plus the error of the mean itself (N
+ * samples in its window) integrated; after the switch at tick c_s,
+ * V(c) = (sqrt(V_x(c_s - 1)) + sqrt(V_m(c)))^2 (the two parts' sigmas add).
+ * Each coasted tick adds V(c) - V(c-1) to the attitude (gyro) or velocity
+ * (accelerometer) variance through the white-noise Q1 of the next time update
+ * (the filter's Phi carries it into position). Measured on the paper preset
+ * (test_faults): the coherent term alone over a 5 s gap left the attitude so
+ * uncertain that the re-convergence shifted the along-wing output by 3-5 mm
+ * for 30 s.
  *
  * Lock-out. A filter whose position aiding is gated epoch after epoch has
  * lost its measurements: if both filters' innovations agree (the NS moved),
@@ -56,6 +73,7 @@ void sys_coast_observe(struct vpms_sys *s, int which, const double w[3], const d
     double a = 1.0 / (double)g->n;
     a = (a < a_min) ? a_min : a;
     const double t = 1.0 / (double)s->cfg.imu_rate_hz;
+    g->on_mean = 0;
     for (int k = 0; k < 6; ++k) {
         const double x = (k < 3) ? w[k] : f[k - 3];
         const double d = x - g->mean[k];
@@ -63,6 +81,13 @@ void sys_coast_observe(struct vpms_sys *s, int which, const double w[3], const d
         g->var[k] = (1.0 - a) * (g->var[k] + a * d * d);
         g->dev[k] = g->dev[k] * (1.0 - a_min) + (x - g->mean[k]) * t;
         g->dev_var[k] = (1.0 - a) * g->dev_var[k] + a * g->dev[k] * g->dev[k];
+        const double d1 = x - g->prev[k];
+        if (g->n > 2u) {
+            const double d2 = d1 - g->d1[k];
+            g->d2_var[k] = (1.0 - a) * g->d2_var[k] + a * d2 * d2;
+        }
+        g->d1[k] = (g->n > 1u) ? d1 : 0.0;
+        g->prev[k] = x;
     }
 }
 
@@ -76,6 +101,15 @@ static double coast_var(const struct vpms_sys *s, const imu_guard_t *g, int k, d
     return ((coherent < bound) ? coherent : bound) + g->var[k] / n * t * t;
 }
 
+/* What extrapolating the last sample along its last first difference for c
+ * ticks can be wrong by, axis k (the file comment's V_x). */
+static double extrap_var(const struct vpms_sys *s, const imu_guard_t *g, int k, double c)
+{
+    const double t = 1.0 / (double)s->cfg.imu_rate_hz;
+    const double coherent = c * c * c / 6.0 + c * c / 4.0;
+    return g->d2_var[k] * t * t * (coherent * coherent + c * c * c * c / 12.0 + c * c / 6.0);
+}
+
 void sys_coast_sample(struct vpms_sys *s, int which, double w[3], double f[3])
 {
     imu_guard_t *g = &s->ig[which];
@@ -83,16 +117,42 @@ void sys_coast_sample(struct vpms_sys *s, int which, double w[3], double f[3])
         g->coast_ticks++;
     }
     s->icnt.coasted_ticks[which]++;
-    if (g->n >= COAST_MIN_N) {
-        vpms_v3_copy(g->mean, w);
-        vpms_v3_copy(&g->mean[3], f);
-    } else {
+    const double c = (double)g->coast_ticks;
+    if (g->n < COAST_MIN_N) {
         vpms_v3_copy(s->held[which].w_body_rad_s, w);
         vpms_v3_copy(s->held[which].f_body_mps2, f);
+        for (int k = 0; k < 6; ++k) {
+            g->q_add[k] += coast_var(s, g, k, c) - coast_var(s, g, k, c - 1.0);
+        }
+        return;
     }
-    const double c = (double)g->coast_ticks;
     for (int k = 0; k < 6; ++k) {
-        g->q_add[k] += coast_var(s, g, k, c) - coast_var(s, g, k, c - 1.0);
+        const uint32_t bit = 1u << k;
+        const double vx = extrap_var(s, g, k, c), vm = coast_var(s, g, k, c);
+        double x, add;
+        if (!(g->on_mean & bit) && 4.0 * vx < vm) {
+            x = g->prev[k] + g->d1[k] * c;
+            add = vx - extrap_var(s, g, k, c - 1.0);
+        } else {
+            double before; /* V(c - 1) */
+            if (!(g->on_mean & bit)) {
+                g->on_mean |= bit;
+                g->sw_sig[k] = sqrt(extrap_var(s, g, k, c - 1.0));
+                before = g->sw_sig[k] * g->sw_sig[k];
+            } else {
+                const double sm = g->sw_sig[k] + sqrt(coast_var(s, g, k, c - 1.0));
+                before = sm * sm;
+            }
+            const double sm = g->sw_sig[k] + sqrt(vm);
+            x = g->mean[k];
+            add = sm * sm - before;
+        }
+        if (k < 3) {
+            w[k] = x;
+        } else {
+            f[k - 3] = x;
+        }
+        g->q_add[k] += add;
     }
 }
 

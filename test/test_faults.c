@@ -548,6 +548,55 @@ static void test_stuck_count(void **state)
     assert_int_equal(out.counters.coasted_ticks[VPMS_IMU2], 6u);
 }
 
+/* A short IMU2 gap is coasted along the last samples' trend, not with their
+ * mean: on rates and specific forces that are exact ramps the extrapolated
+ * samples are the missing ones, so (no aiding: the outputs are the
+ * mechanisation) the outputs after a 10 ms gap match the run without it; the
+ * running mean (here the plain mean of the 200 samples so far, 0.1 s behind
+ * the ramp) would leave the velocity ~2e-3 m/s off. */
+static vpms_t g_sys_b;
+
+static void ramp_sample(int64_t k, vpms_imu_sample_t *s)
+{
+    const double t = (double)k * 1e-3;
+    memset(s, 0, sizeof *s);
+    s->t_us = k * 1000;
+    s->w_body_rad_s[0] = 0.01 + 0.02 * t;
+    s->w_body_rad_s[2] = -0.005 + 0.01 * t;
+    s->f_body_mps2[0] = 0.5 + 2.0 * t;
+    s->f_body_mps2[1] = 9.81;
+}
+
+static void test_short_gap_extrapolated(void **state)
+{
+    (void)state;
+    vpms_config_t cfg;
+    setup_sys(&cfg);
+    assert_int_equal(sim_scenario_setup(&g_sc, &sim_preset_paper, 3, 0.1, VPMS_CLOSED_LOOP, &cfg, &g_sys_b),
+                     VPMS_OK);
+    vpms_output_t oa, ob;
+    vpms_imu_sample_t s;
+    for (int64_t k = 0; k < 300; ++k) {
+        ramp_sample(k, &s);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &s), VPMS_OK);
+        if (k < 200 || k >= 210) { /* B: IMU2 missing for 10 ms */
+            assert_int_equal(vpms_push_imu(&g_sys_b, VPMS_IMU2, &s), VPMS_OK);
+        }
+        (void)vpms_step(&g_sys, &oa);
+        (void)vpms_step(&g_sys_b, &ob);
+    }
+    assert_int_equal(ob.counters.coasted_ticks[VPMS_IMU2], 10u);
+    assert_int_equal(oa.counters.coasted_ticks[VPMS_IMU2], 0u);
+    double dv = 0.0, vmax = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        dv = fmax(dv, fabs(oa.vel_body1_mps[i] - ob.vel_body1_mps[i]));
+        vmax = fmax(vmax, fabs(oa.vel_body1_mps[i]));
+    }
+    print_message("10 ms gap on ramps: |dv| %.3g m/s (velocity %.3g m/s)\n", dv, vmax);
+    assert_true(vmax > 0.1);  /* the ramps do move the mechanisation */
+    assert_true(dv < 1e-9);
+}
+
 /* One sample stamped 1 s ahead is rejected alone; the good ones after it are
  * taken (they used to be rejected as out of order). */
 static void test_single_future_stamp(void **state)
@@ -774,6 +823,7 @@ int main(void)
         cmocka_unit_test(test_config_fields),
         cmocka_unit_test(test_stuck_count),
         cmocka_unit_test(test_single_future_stamp),
+        cmocka_unit_test(test_short_gap_extrapolated),
         cmocka_unit_test(test_clock_step_one_vs_all),
         cmocka_unit_test(test_fault_free),
         cmocka_unit_test(test_imu2_gap_10ms),
