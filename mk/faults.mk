@@ -5,8 +5,8 @@
 #                      (default: assert finite outputs and faults counted, report the rest)
 #   make fuzz          libFuzzer targets (test/fuzz/), FUZZ_SECONDS each (default 10)
 #   make coverage      gcovr line + branch coverage of src/ from the cmocka suites
-# make check runs test/faults/faults-short.sh (a short campaign, report mode unless
-# FAULTS_STRICT=1) and the fuzz corpora once (test/fuzz/fuzz-smoke.sh).
+# make check runs test/faults/faults-short.sh (a short campaign, every rule asserted
+# but recovery5 unless FAULTS_STRICT=1) and the fuzz corpora once (test/fuzz/fuzz-smoke.sh).
 .PHONY: faults fuzz coverage fuzz-build
 
 FAULT_SEEDS ?= 5

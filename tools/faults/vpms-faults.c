@@ -3,7 +3,7 @@
  *
  *   vpms-faults [--preset paper,tactical] [--seeds N] [--seed0 S] [--duration T]
  *               [--t0 T0] [--matrix full|short] [--fault KIND:T0:DUR[:ARG]]...
- *               [--jobs J] [--json FILE] [--strict] [--quiet]
+ *               [--jobs J] [--json FILE] [--strict [--relax RULE,...]] [--quiet]
  *
  * For every preset and seed: one fault-free reference run, then one run per
  * fault of the matrix (the same seed: identical sensor errors and motion; the
@@ -28,7 +28,7 @@
  *   counted    the fault shows in a counter (non-"accepted" health counter or step status
  *              different from the reference) or in an integrity bit the reference never raised
  * Default mode asserts only finite and counted (what today's code meets) and REPORTS the
- * rest; --strict (or FAULTS_STRICT=1) asserts every rule. The fault-free row ("none")
+ * rest; --strict (or FAULTS_STRICT=1) asserts every rule, but those --relax names. The fault-free row ("none")
  * is checked against the same rules except counted, so the criteria are attainable.
  * Exit status 0 when every asserted rule holds. Closing line: "faults: N passed, N failed"
  * (one per preset x fault row).
@@ -130,6 +130,7 @@ typedef struct {
     mrow_t rows[MAX_MATRIX];
     unsigned n_rows;
     int jobs, strict, quiet;
+    unsigned relaxed;        /* R_* bits --relax takes out of the strict set */
     const char *json;
 } opts_t;
 
@@ -398,7 +399,7 @@ int main(int argc, char **argv)
         if (strcmp(a, "--help") == 0) {
             printf("usage: vpms-faults [--preset paper,tactical] [--seeds N] [--seed0 S]\n"
                    "       [--duration T] [--t0 T0] [--matrix full|short] [--fault SPEC]...\n"
-                   "       [--jobs J] [--json FILE] [--strict] [--quiet]\n"
+                   "       [--jobs J] [--json FILE] [--strict [--relax RULE,...]] [--quiet]\n"
                    "rules asserted: finite, counted (default); every rule with --strict or\n"
                    "FAULTS_STRICT=1. The header comment of tools/faults/vpms-faults.c defines them.\n");
             sim_fault_help(stdout);
@@ -427,6 +428,20 @@ int main(int argc, char **argv)
             o.jobs = (int)u;
         } else if (strcmp(a, "--json") == 0) {
             o.json = v;
+        } else if (strcmp(a, "--relax") == 0) {
+            char buf[128];
+            snprintf(buf, sizeof buf, "%s", v);
+            for (char *tok = strtok(buf, ","); tok != NULL; tok = strtok(NULL, ",")) {
+                int b = 0;
+                while (b < 6 && strcmp(tok, k_rule[b]) != 0) {
+                    ++b;
+                }
+                if (b == 6) {
+                    fprintf(stderr, "vpms-faults: --relax: unknown rule '%s'\n", tok);
+                    return 2;
+                }
+                o.relaxed |= 1u << b;
+            }
         } else {
             fprintf(stderr, "vpms-faults: bad option or value: %s %s\n", a, v);
             return 2;
@@ -528,12 +543,16 @@ int main(int argc, char **argv)
         }
         fclose(part[w]);
     }
-    const unsigned assert_mask = o.strict ? ~0u : (unsigned)(R_FINITE | R_COUNTED | R_RUN);
+    const unsigned assert_mask = o.strict ? ~o.relaxed : (unsigned)(R_FINITE | R_COUNTED | R_RUN);
+    char relaxed[128];
+    rules_str(o.relaxed, relaxed, sizeof relaxed);
     unsigned n_pass = 0, n_fail = 0;
     printf("\nvpms-faults: %u seed(s) from %u, %g s runs, faults at %g s; total displacement error "
            "e (IMU1 axes) vs the fault-free run of the same seed\n",
            o.seeds, o.seed0, o.duration_s, o.t0_s);
-    printf("asserted rules: %s\n", o.strict ? "all (strict)" : "finite, counted (report mode; FAULTS_STRICT=1 for all)");
+    printf("asserted rules: %s%s%s\n",
+           o.strict ? "all (strict)" : "finite, counted (report mode; FAULTS_STRICT=1 for all)",
+           o.strict && o.relaxed ? " but " : "", o.strict && o.relaxed ? relaxed : "");
     printf("%-8s %-27s %11s %11s %8s %9s %9s  %-22s %s\n", "preset", "fault", "maxdur(m)",
            "err30(m)", "/bound", "recov(s)", "wrongval", "rules broken (any seed)", "counters (seed 1, vs fault-free)");
     FILE *js = o.json ? fopen(o.json, "w") : NULL;
