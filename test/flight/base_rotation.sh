@@ -28,7 +28,7 @@ check() { # dir -> "ratio nees"
 run() { # name args...
     name=$1
     shift
-    if ! "$SIM" --duration 120 --runs 4 --quiet --out "$OUT/$name" "$@" >"$OUT/$name.log" 2>&1; then
+    if ! "$SIM" --duration 120 --runs "${RUNS:-4}" --quiet --out "$OUT/$name" "$@" >"$OUT/$name.log" 2>&1; then
         echo "base_rotation: $name: vpms-sim failed"
         return 1
     fi
@@ -45,6 +45,13 @@ r=$(run default --fus-sine 9:0.02,0.02,0.02) || r="9 0"
 set -- $r
 if awk "BEGIN{exit !($1 <= 0.10)}"; then ok "default carry at the DS floor (worst axis $1)"; else ko "default carry: worst axis $1, expected <= 0.10"; fi
 if awk "BEGIN{exit !($2 >= 3 && $2 <= 12)}"; then ok "default carry NEES $2 in [3, 12]"; else ko "default carry NEES $2 not in [3, 12]"; fi
+
+# broadband 0.1 deg RMS 0.5-10 Hz: 8 seeds (over 4 the Y floor is too small to
+# judge 10 %); NEES measured 11.9 (20 runs x 300 s: 11.9): at the edge, see README
+r=$(RUNS=8 run default-broadband --fus-bb 0.1,0.1,0.1 --fus-band 0.5:10) || r="9 0"
+set -- $r
+if awk "BEGIN{exit !($1 <= 0.10)}"; then ok "default carry, broadband, at the DS floor (worst axis $1)"; else ko "default carry, broadband: worst axis $1, expected <= 0.10"; fi
+if awk "BEGIN{exit !($2 >= 3 && $2 <= 12)}"; then ok "default carry, broadband, NEES $2 in [3, 12]"; else ko "default carry, broadband, NEES $2 not in [3, 12]"; fi
 
 echo "base_rotation: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
