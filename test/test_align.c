@@ -157,12 +157,87 @@ static void test_accumulator_and_errors(void **state)
     assert_memory_equal(&in, &before, sizeof in);
 }
 
+/* Each argument NULL and each input non-finite in turn, the accumulator's
+ * saturation and its optional outputs, an NS attitude that is not a rotation
+ * and a specific force far above gravity: the status, the output untouched. */
+static void test_each_argument(void **state)
+{
+    (void)state;
+    fixture_t fx;
+    setup(&fx, 0.0);
+    vpms_align_acc_t acc;
+    vpms_align_acc_init(NULL); /* tolerated */
+    vpms_align_acc_init(&acc);
+    vpms_imu_sample_t s;
+    memset(&s, 0, sizeof s);
+    vpms_v3_copy(fx.f_body, s.f_body_mps2);
+    assert_int_equal(vpms_align_acc_add(NULL, &s), VPMS_E_NULL);
+    assert_int_equal(vpms_align_acc_add(&acc, NULL), VPMS_E_NULL);
+    s.w_body_rad_s[2] = INFINITY;
+    assert_int_equal(vpms_align_acc_add(&acc, &s), VPMS_E_NONFINITE);
+    s.w_body_rad_s[2] = 0.0;
+    acc.rejected = UINT32_MAX; /* the count saturates */
+    s.f_body_mps2[1] = NAN;
+    assert_int_equal(vpms_align_acc_add(&acc, &s), VPMS_E_NONFINITE);
+    assert_true(acc.rejected == UINT32_MAX);
+    vpms_v3_copy(fx.f_body, s.f_body_mps2);
+    assert_int_equal(acc.n, 0);
+    /* identical samples of exactly representable sums: std exactly 0 */
+    const double fx3[3] = { 1.0, -9.75, 0.5 };
+    vpms_v3_copy(fx3, s.f_body_mps2);
+    assert_int_equal(vpms_align_acc_add(&acc, &s), VPMS_OK);
+    assert_int_equal(vpms_align_acc_add(&acc, &s), VPMS_OK);
+    assert_int_equal(vpms_align_acc_add(&acc, &s), VPMS_OK);
+    double m[3] = { 7, 7, 7 }, sd[3] = { 7, 7, 7 }, w[3] = { 7, 7, 7 };
+    assert_int_equal(vpms_align_acc_mean(NULL, m, sd, w), VPMS_E_NULL);
+    assert_int_equal(vpms_align_acc_mean(&acc, NULL, NULL, NULL), VPMS_OK);
+    assert_true(m[0] == 7.0 && sd[0] == 7.0 && w[0] == 7.0);
+    assert_int_equal(vpms_align_acc_mean(&acc, m, sd, w), VPMS_OK);
+    for (int k = 0; k < 3; ++k) {
+        assert_true(sd[k] == 0.0);
+        assert_true(m[k] == fx3[k]);
+        assert_true(w[k] == 0.0);
+    }
+    const vpms_align_acc_t keep = acc;
+    acc.n = UINT32_MAX;
+    assert_int_equal(vpms_align_acc_add(&acc, &s), VPMS_E_FULL);
+    assert_true(acc.n == UINT32_MAX && acc.sum_f_mps2[0] == keep.sum_f_mps2[0]);
+
+    vpms_nav_init_t in, before;
+    memset(&in, 0x5A, sizeof in);
+    before = in;
+    assert_int_equal(vpms_align_static(&fx.ns, NULL, CM3(fx.eye), fx.lever, &in), VPMS_E_NULL);
+    assert_int_equal(vpms_align_static(&fx.ns, fx.f_body, NULL, fx.lever, &in), VPMS_E_NULL);
+    assert_int_equal(vpms_align_static(&fx.ns, fx.f_body, CM3(fx.eye), NULL, &in), VPMS_E_NULL);
+    assert_int_equal(vpms_align_static(&fx.ns, fx.f_body, CM3(fx.eye), fx.lever, NULL), VPMS_E_NULL);
+    double nanv[3] = { 0.0, NAN, 0.0 }, nanm[3][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, NAN } };
+    assert_int_equal(vpms_align_static(&fx.ns, nanv, CM3(fx.eye), fx.lever, &in), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_align_static(&fx.ns, fx.f_body, CM3(nanm), fx.lever, &in), VPMS_E_NONFINITE);
+    fixture_t fb = fx;
+    fb.ns.r_ecef_m[2] = NAN;
+    assert_int_equal(vpms_align_static(&fb.ns, fx.f_body, CM3(fx.eye), fx.lever, &in), VPMS_E_NONFINITE);
+    fb = fx;
+    fb.ns.u_ecef_mps[0] = INFINITY;
+    assert_int_equal(vpms_align_static(&fb.ns, fx.f_body, CM3(fx.eye), fx.lever, &in), VPMS_E_NONFINITE);
+    fb = fx;
+    fb.ns.a_ns_to_ecef[1][1] = NAN;
+    assert_int_equal(vpms_align_static(&fb.ns, fx.f_body, CM3(fx.eye), fx.lever, &in), VPMS_E_NONFINITE);
+    fb = fx;
+    fb.ns.a_ns_to_ecef[0][0] *= 1.001; /* not orthonormal */
+    assert_int_equal(vpms_align_static(&fb.ns, fx.f_body, CM3(fx.eye), fx.lever, &in), VPMS_E_RANGE);
+    double f3[3];
+    vpms_v3_scale(fx.f_body, 3.0, f3); /* 3 g at rest: not gravity */
+    assert_int_equal(vpms_align_static(&fx.ns, f3, CM3(fx.eye), fx.lever, &in), VPMS_E_RANGE);
+    assert_memory_equal(&in, &before, sizeof in);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact),
         cmocka_unit_test(test_heading_from_ns_tilt_from_gravity),
         cmocka_unit_test(test_accumulator_and_errors),
+        cmocka_unit_test(test_each_argument),
     };
     return cmocka_run_group_tests_name("align", tests, NULL, NULL);
 }

@@ -127,12 +127,72 @@ static void test_ranges_enforced(void **state)
     assert_int_equal(vpms_config_set(&c, bad, NAN), VPMS_E_NONFINITE);
 }
 
+/* The accessors' NULL arguments; validate without a report pointer; a
+ * one-byte enum row (arm-none-eabi packs enums: -fshort-enums) read and
+ * written through a row of that size, its neighbours untouched. */
+static void test_accessors(void **state)
+{
+    (void)state;
+    size_t n = 0;
+    const vpms_config_field_t *r = vpms_config_fields(&n);
+    assert_ptr_equal(vpms_config_fields(NULL), r);
+    vpms_config_t c, before;
+    vpms_config_default(&c);
+    double v = 5.0;
+    assert_int_equal(vpms_config_get(NULL, &r[0], &v), VPMS_E_NULL);
+    assert_int_equal(vpms_config_get(&c, NULL, &v), VPMS_E_NULL);
+    assert_int_equal(vpms_config_get(&c, &r[0], NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_config_set(NULL, &r[0], 1.0), VPMS_E_NULL);
+    assert_int_equal(vpms_config_set(&c, NULL, 1.0), VPMS_E_NULL);
+    assert_true(v == 5.0);
+    assert_int_equal(vpms_config_validate_row(&c, NULL), VPMS_OK);
+    assert_int_equal(vpms_config_validate_row(NULL, NULL), VPMS_E_NULL);
+    before = c;
+    c.imu_rate_hz = 7u;
+    assert_int_equal(vpms_config_validate_row(&c, NULL), VPMS_E_CONFIG);
+    c = before;
+    /* an integer row refuses a fraction, also above its minimum; a real row takes it */
+    const vpms_config_field_t *row_u = NULL, *row_i = NULL, *row_f = NULL;
+    for (size_t k = 0; k < n; ++k) {
+        if (r[k].type == VPMS_CFG_U32 && row_u == NULL && r[k].max - r[k].min >= 2.0) {
+            row_u = &r[k];
+        }
+        if (r[k].type == VPMS_CFG_I32 && row_i == NULL && r[k].max - r[k].min >= 1.0) {
+            row_i = &r[k];
+        }
+        if (r[k].type == VPMS_CFG_F64 && row_f == NULL && r[k].max - r[k].min >= 1.0) {
+            row_f = &r[k];
+        }
+    }
+    assert_non_null(row_u);
+    assert_non_null(row_i);
+    assert_non_null(row_f);
+    assert_int_equal(vpms_config_set(&c, row_u, row_u->min + 0.5), VPMS_E_RANGE);
+    assert_memory_equal(&c, &before, sizeof c);
+    assert_int_equal(vpms_config_set(&c, row_f, row_f->min + 0.5), VPMS_OK);
+    assert_int_equal(vpms_config_get(&c, row_f, &v), VPMS_OK);
+    assert_true(v == row_f->min + 0.5);
+    /* the one-byte enum row */
+    vpms_config_field_t b1 = *row_i;
+    b1.size = 1;
+    c = before;
+    unsigned char *p = (unsigned char *)&c + b1.offset;
+    const unsigned char keep_next = p[1];
+    p[0] = 0xEE;
+    assert_int_equal(vpms_config_set(&c, &b1, b1.min + 1.0), VPMS_OK);
+    assert_int_equal(p[0], (unsigned char)(b1.min + 1.0));
+    assert_int_equal(p[1], keep_next);
+    assert_int_equal(vpms_config_get(&c, &b1, &v), VPMS_OK);
+    assert_true(v == b1.min + 1.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_covers_struct),
         cmocka_unit_test(test_defaults),
         cmocka_unit_test(test_ranges_enforced),
+        cmocka_unit_test(test_accessors),
     };
     return cmocka_run_group_tests_name("config_table", tests, NULL, NULL);
 }

@@ -19,6 +19,9 @@
 #include "vpms/mech.h"
 #include "vpms/ud.h"
 #include "vpms/vpms.h"
+#include "vpms/hal.h"
+#include "sim/scenario.h"
+#include "../src/sys.h"
 
 /* ---- configuration: every double field at and beyond its limits --------------- */
 
@@ -539,6 +542,604 @@ static void test_errmodel_bad_arguments(void **state)
     assert_int_equal(vpms_em_measurement(&m2, a, rbad, h, l1), VPMS_E_NONFINITE);
 }
 
+/* Each pointer argument NULL in turn, each input non-finite in turn, each size
+ * of a model or a discretisation off by itself: the matching status, and the
+ * outputs left as they were. */
+static void test_errmodel_each_argument(void **state)
+{
+    (void)state;
+    vpms_config_t c;
+    vpms_config_default(&c);
+    static vpms_em_model_t m2, m1, mb;
+    assert_int_equal(vpms_em_model_init(&m2, VPMS_EM_IMU2, &c.imu[1], &c.ds, &c.ns, &c.init[1]), VPMS_OK);
+    assert_int_equal(vpms_em_model_init(&m1, VPMS_EM_IMU1, &c.imu[0], &c.ds, &c.ns, &c.init[0]), VPMS_OK);
+    assert_int_equal(vpms_em_model_init(&mb, VPMS_EM_IMU2, NULL, &c.ds, &c.ns, &c.init[1]), VPMS_E_NULL);
+    /* a linearisation point from one accumulated step */
+    vpms_em_accum_t acc;
+    vpms_em_accum_reset(&acc);
+    double a[3][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } }, w[3] = { 0, 0, 0 }, f[3] = { 0, 9.8, 0 };
+    double r[3] = { 6.4e6, 0, 0 };
+    const double nan3[3] = { 0, NAN, 0 };
+    assert_int_equal(vpms_em_accum_add(&acc, a, NULL, f, r), VPMS_E_NULL);
+    assert_int_equal(vpms_em_accum_add(&acc, a, w, NULL, r), VPMS_E_NULL);
+    assert_int_equal(vpms_em_accum_add(&acc, a, nan3, f, r), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_accum_add(&acc, a, w, nan3, r), VPMS_E_NONFINITE);
+    assert_int_equal(acc.count, 0);
+    assert_int_equal(vpms_em_accum_add(&acc, a, w, f, r), VPMS_OK);
+    vpms_em_lin_t lin, lb;
+    assert_int_equal(vpms_em_accum_mean(&acc, &lin), VPMS_OK);
+    static double F[VPMS_EM_N_MAX][VPMS_EM_N_MAX], G[VPMS_EM_N_MAX][VPMS_EM_Q_MAX];
+    F[0][0] = 42.0;
+    assert_int_equal(vpms_em_continuous(&m2, NULL, F, G), VPMS_E_NULL);
+    assert_int_equal(vpms_em_continuous(&m2, &lin, NULL, G), VPMS_E_NULL);
+    lb = lin; lb.f_ecef_mps2[2] = INFINITY;
+    assert_int_equal(vpms_em_continuous(&m2, &lb, F, G), VPMS_E_NONFINITE);
+    lb = lin; lb.r_ecef_m[1] = NAN;
+    assert_int_equal(vpms_em_continuous(&m2, &lb, F, G), VPMS_E_NONFINITE);
+    lb = lin; lb.a_w[2][1][0] = NAN;
+    assert_int_equal(vpms_em_continuous(&m2, &lb, F, G), VPMS_E_NONFINITE);
+    lb = lin; lb.a_f[0][2][2] = -INFINITY;
+    assert_int_equal(vpms_em_continuous(&m2, &lb, F, G), VPMS_E_NONFINITE);
+    lb = lin; lb.r_ecef_m[0] = 1.0e9; /* beyond the gravity model */
+    assert_int_equal(vpms_em_continuous(&m2, &lb, F, G), VPMS_E_RANGE);
+    /* a model whose sizes are not its kind's, one size at a time */
+    static vpms_em_model_t mx;
+    mx = m2; mx.nm = m2.nm + 1; assert_int_equal(vpms_em_continuous(&mx, &lin, F, G), VPMS_E_CONFIG);
+    mx = m2; mx.nb = m2.nb + 1; assert_int_equal(vpms_em_continuous(&mx, &lin, F, G), VPMS_E_CONFIG);
+    mx = m2; mx.q = m2.q + 1; assert_int_equal(vpms_em_continuous(&mx, &lin, F, G), VPMS_E_CONFIG);
+    mx = m1; mx.n = m1.n + 1; assert_int_equal(vpms_em_continuous(&mx, &lin, F, G), VPMS_E_CONFIG);
+    mx = m1; mx.nm = m1.nm + 1; assert_int_equal(vpms_em_continuous(&mx, &lin, F, G), VPMS_E_CONFIG);
+    mx = m1; mx.nb = m1.nb + 1; assert_int_equal(vpms_em_continuous(&mx, &lin, F, G), VPMS_E_CONFIG);
+    mx = m1; mx.q = m1.q + 1; assert_int_equal(vpms_em_continuous(&mx, &lin, F, G), VPMS_E_CONFIG);
+    assert_true(F[0][0] == 42.0);
+    assert_int_equal(vpms_em_continuous(&m1, &lin, F, G), VPMS_OK);
+    /* the UD view of a discretisation: sizes of neither filter */
+    static vpms_em_disc_t d;
+    vpms_ud_model_t um;
+    memset(&d, 0, sizeof d);
+    d.n = VPMS_X2_N; d.nm = VPMS_EM2_NM; d.nb = VPMS_EM2_NB + 1;
+    assert_int_equal(vpms_em_ud_model(&d, &um), VPMS_E_CONFIG);
+    d.n = VPMS_X2_N; d.nm = VPMS_EM2_NM + 1; d.nb = VPMS_EM2_NB;
+    assert_int_equal(vpms_em_ud_model(&d, &um), VPMS_E_CONFIG);
+    d.n = VPMS_X1_N; d.nm = VPMS_EM1_NM + 1; d.nb = VPMS_EM1_NB;
+    assert_int_equal(vpms_em_ud_model(&d, &um), VPMS_E_CONFIG);
+    d.n = VPMS_X1_N; d.nm = VPMS_EM1_NM; d.nb = VPMS_EM1_NB;
+    assert_int_equal(vpms_em_ud_model(&d, &um), VPMS_OK);
+    assert_int_equal(um.nm, VPMS_EM1_NM);
+    assert_int_equal(um.nb, VPMS_EM1_NB);
+    /* corrections */
+    vpms_em_estimates_t e2, e1;
+    assert_int_equal(vpms_em_estimates_init(&e2, &m2), VPMS_OK);
+    assert_int_equal(vpms_em_estimates_init(&e1, &m1), VPMS_OK);
+    double wo[3] = { 7, 7, 7 }, fo[3] = { 7, 7, 7 };
+    assert_int_equal(vpms_em_correct_imu(&e2, NULL, f, wo, fo), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_imu(&e2, w, NULL, wo, fo), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_imu(&e2, w, f, NULL, fo), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_ds(&e2, NULL, wo), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_ds(&e2, nan3, wo), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_correct_lever(&e1, f, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_correct_lever(&e1, nan3, wo), VPMS_E_NONFINITE);
+    assert_true(wo[0] == 7.0 && wo[1] == 7.0 && wo[2] == 7.0 && fo[1] == 7.0);
+    /* innovations: each pointer, then each input non-finite */
+    double z[3] = { 9, 9, 9 }, rk[3] = { 0, 0, 8.5 }, r1[3] = { 0, 0, 1.1 }, rn[3] = { 6.4e6, 0, 0 };
+    double an[3][3] = { { 1, 0, 0 }, { 0, NAN, 0 }, { 0, 0, 1 } };
+    assert_int_equal(vpms_em_innovation_imu2(&e2, NULL, rn, a, rk, r1, z, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, r, NULL, a, rk, r1, z, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, r, rn, NULL, rk, r1, z, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, r, rn, a, NULL, r1, z, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, r, nan3, a, rk, r1, z, NULL), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, r, rn, an, rk, r1, z, NULL), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_innovation_imu2(&e2, r, rn, a, nan3, r1, z, NULL), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_innovation_imu1(&e1, NULL, rn, a, r1, z), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu1(&e1, r, NULL, a, r1, z), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu1(&e1, r, rn, a, NULL, z), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu1(&e1, r, rn, a, r1, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_em_innovation_imu1(&e1, nan3, rn, a, r1, z), VPMS_E_NONFINITE);
+    assert_int_equal(vpms_em_innovation_imu1(&e1, r, rn, an, r1, z), VPMS_E_NONFINITE);
+    assert_true(z[0] == 9.0 && z[1] == 9.0 && z[2] == 9.0);
+    /* the same inputs, finite: z = R_M1 - (R_N + A_NS (R_K1 - is_sys)), is_sys = 0 */
+    assert_int_equal(vpms_em_innovation_imu1(&e1, r, rn, a, r1, z), VPMS_OK);
+    assert_true(z[0] == 0.0 && z[1] == 0.0 && fabs(z[2] + 1.1) < 1e-15);
+    double l1[3][3];
+    assert_int_equal(vpms_em_measurement(&m2, a, rk, NULL, l1), VPMS_E_NULL);
+}
+
+/* ---- the remaining argument checks, one argument at a time ------------------- */
+
+static void test_mech_each_argument(void **state)
+{
+    (void)state;
+    vpms_mech_config_t c0;
+    assert_int_equal(vpms_mech_config_default(&c0), VPMS_OK);
+    static vpms_mech_t m, keep;
+    double r[3], u[3] = { 0, 0, 0 }, a[3][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+    site(r);
+    assert_int_equal(vpms_mech_init(&m, NULL, r, u, a), VPMS_E_NULL);
+    assert_int_equal(vpms_mech_init(&m, &c0, NULL, u, a), VPMS_E_NULL);
+    assert_int_equal(vpms_mech_init(&m, &c0, r, u, a), VPMS_OK);
+    const double w0[3] = { 0, 0, 0 }, f0[3] = { 0, 0, 0 }, z3[3] = { 0, 0, 0 };
+    assert_int_equal(vpms_mech_step(&m, w0, f0), VPMS_OK);
+    assert_int_equal(vpms_mech_step(&m, w0, f0), VPMS_OK);
+    keep = m;
+    assert_int_equal(vpms_mech_correct(NULL, z3, z3, z3), VPMS_E_NULL);
+    assert_int_equal(vpms_mech_correct(&m, z3, NULL, z3), VPMS_E_NULL);
+    /* a correction that moves R out of the gravity model's domain */
+    const double far[3] = { -2.0e8, 0, 0 };
+    assert_int_equal(vpms_mech_correct(&m, z3, z3, far), VPMS_E_RANGE);
+    assert_memory_equal(&keep, &m, sizeof m);
+    /* the tick counter about to overflow: refused, untouched */
+    m.tick = UINT64_MAX;
+    keep = m;
+    assert_int_equal(vpms_mech_step(&m, w0, f0), VPMS_E_STATE);
+    assert_memory_equal(&keep, &m, sizeof m);
+    /* leaving the gravity model's domain within one step: 1 m below its
+     * height limit over the equator, 1e4 m/s up (tens of m beyond it a step later) */
+    double r_edge[3] = { 6378137.0 + VPMS_GEO_GRAVITY_MAX_H_M - 1.0, 0, 0 }, u_out[3] = { 1.0e4, 0, 0 };
+    assert_int_equal(vpms_mech_init(&m, &c0, r_edge, u_out, a), VPMS_OK);
+    assert_int_equal(vpms_mech_step(&m, w0, f0), VPMS_OK); /* the first sample primes only */
+    keep = m;
+    assert_int_equal(vpms_mech_step(&m, w0, f0), VPMS_E_RANGE);
+    assert_memory_equal(&keep, &m, sizeof m);
+}
+
+static void test_hpf_first_component(void **state)
+{
+    (void)state;
+    vpms_hp2_t f;
+    assert_int_equal(vpms_hp2_init(&f, 0.1, 1000.0), VPMS_OK);
+    const vpms_hp2_t keep = f;
+    double y[3] = { 5, 5, 5 };
+    const double x0[3] = { NAN, 0.0, 0.0 };
+    assert_int_equal(vpms_hp2_step(&f, x0, y), VPMS_E_NONFINITE);
+    assert_memory_equal(&keep, &f, sizeof f);
+    assert_true(y[0] == 5.0 && y[1] == 5.0 && y[2] == 5.0);
+}
+
+/* UD: the structured model's sizes and blocks one at a time, the remaining
+ * NULL arguments, and degenerate but legal factors (a zero variance). */
+static void test_ud_model_checks(void **state)
+{
+    (void)state;
+    vpms_ud_t f;
+    ud_make(&f); /* n = 4 */
+    double saved[VPMS_UD_PACKED_LEN(UN)];
+    memcpy(saved, g_store, sizeof saved);
+    double aa[4] = { 1, 0, 0, 1 }, ga[2] = { 1, 1 }, q1[1] = { 1e-3 };
+    double mp[1] = { 0.9 }, mg[1] = { 1.0 }, mq[1] = { 1e-2 };
+    const vpms_ud_model_t m0 = { 2, 1, 1, 1, 0, 0, aa, NULL, NULL, ga, q1, mp, mg, mq };
+    vpms_ud_model_t m;
+    const size_t wl = 512;
+    assert_int_equal(vpms_ud_time_update(&f, &m0, g_work, wl), VPMS_OK);
+    memcpy(g_store, saved, sizeof saved);
+    m = m0; m.nx = 0; m.nm = 2;   assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_SIZE);
+    m = m0; m.nx = 5;             assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_SIZE);
+    m = m0; m.nm = 5;             assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_SIZE);
+    m = m0; m.nb = 5;             assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_SIZE);
+    m = m0; m.nb = 2;             assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_SIZE);
+    m = m0; m.nmc = 2;            assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_SIZE);
+    m = m0; m.nbc = 2;            assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_SIZE);
+    m = m0; m.q = VPMS_UD_MAX_Q + 1; assert_int_equal(vpms_ud_time_update(&f, &m, g_work, 100000), VPMS_E_SIZE);
+    m = m0;                       assert_int_equal(vpms_ud_time_update(&f, &m, g_work, 1), VPMS_E_SIZE);
+    m = m0; m.q1 = NULL;          assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_NULL);
+    m = m0; m.markov_q1 = NULL;   assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_NULL);
+    m = m0; m.phi_aa = NULL;      assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_time_update(&f, NULL, g_work, wl), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_time_update(&f, &m0, NULL, wl), VPMS_E_NULL);
+    assert_memory_equal(saved, g_store, sizeof saved);
+    /* zero variances, zero noise: P stays exactly what it was, no division by 0
+     * (a state with D = 0 keeps U = 0 in its column) */
+    const double pz[UN] = { 0.0, 2.0, 0.0, 4.0 };
+    assert_int_equal(vpms_ud_set_diag(&f, pz), VPMS_OK);
+    double q0[1] = { 0.0 }, mq0[1] = { 0.0 };
+    m = m0; m.q1 = q0; m.markov_q1 = mq0; mp[0] = 1.0;
+    assert_int_equal(vpms_ud_time_update(&f, &m, g_work, wl), VPMS_OK);
+    double d[UN];
+    assert_int_equal(vpms_ud_cov_diag(&f, d), VPMS_OK);
+    assert_true(d[0] == 0.0 && d[1] == 2.0 && d[2] == 0.0 && d[3] == 4.0);
+    const double pneg[UN] = { 1.0, -1.0, 1.0, 1.0 };
+    memcpy(saved, g_store, sizeof saved);
+    assert_int_equal(vpms_ud_set_diag(&f, pneg), VPMS_E_RANGE);
+    assert_memory_equal(saved, g_store, sizeof saved);
+    /* a full P with a zero pivot factorises: U column 0 where D is 0 */
+    double p[UN * UN] = { 2, 0, 1, 0,  0, 0, 0, 0,  1, 0, 3, 0,  0, 0, 0, 0 };
+    assert_int_equal(vpms_ud_set_cov(&f, p, g_work, 64), VPMS_OK);
+    double pc[UN * UN];
+    assert_int_equal(vpms_ud_cov(&f, pc), VPMS_OK);
+    for (int i = 0; i < UN * UN; ++i) {
+        assert_true(fabs(pc[i] - p[i]) < 1e-15);
+    }
+    ud_make(&f);
+    memcpy(saved, g_store, sizeof saved);
+    /* measurement calls on no filter; the remaining NULL arguments */
+    const double h[UN] = { 1.0, 0.0, 0.0, 0.0 }, r2[2] = { 1.0, 1.0 }, z2[2] = { 0.1, 0.2 };
+    double k[UN], alpha = 0.0, dx[UN] = { 0, 0, 0, 0 }, hh[2 * UN];
+    memcpy(hh, h, sizeof h);
+    memcpy(hh + UN, h, sizeof h);
+    vpms_ud_scalar_t res;
+    assert_int_not_equal(vpms_ud_innov_var(NULL, h, 1.0, &alpha, g_work, 64), VPMS_OK);
+    assert_int_not_equal(vpms_ud_update_scalar(NULL, h, 1.0, 0.5, k, &res, g_work, 64), VPMS_OK);
+    assert_int_equal(vpms_ud_update_seq(&f, 1, hh, NULL, z2, dx, NULL, g_work, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_update_seq(&f, 1, hh, r2, NULL, dx, NULL, g_work, 64), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_update_seq(&f, 1, hh, r2, z2, dx, NULL, NULL, 64), VPMS_E_NULL);
+    double dxn[UN] = { 0, INFINITY, 0, 0 };
+    assert_int_equal(vpms_ud_update_seq(&f, 1, hh, r2, z2, dxn, NULL, g_work, 64), VPMS_E_NONFINITE);
+    assert_memory_equal(saved, g_store, sizeof saved);
+    /* without a NIS sum: the same update as with one */
+    assert_int_equal(vpms_ud_update_seq(&f, 2, hh, r2, z2, dx, NULL, g_work, 64), VPMS_OK);
+    /* two unit-variance measurements of x0 (P0 = 1): K1 = 1/2 then 1/3, dx = 0.05 + (0.2 - 0.05)/3 */
+    assert_true(fabs(dx[0] - (0.05 + 0.15 / 3.0)) < 1e-15);
+    double rc[4] = { 1.0, 0.0, 0.0, 1.0 }, zz[2] = { 1.0, 2.0 }, ro[2];
+    assert_int_equal(vpms_ud_decorrelate(2, UN, rc, NULL, zz, ro), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_decorrelate(2, UN, rc, hh, NULL, ro), VPMS_E_NULL);
+}
+
+static void test_cancodec_each_argument(void **state)
+{
+    (void)state;
+    vpms_can_tx_t tx;
+    vpms_can_tx_init(&tx);
+    vpms_can_frame_t fr[16];
+    size_t n = 0;
+    vpms_imu_sample_t is;
+    vpms_ds_sample_t ds;
+    vpms_ns_sample_t ns;
+    vpms_output_t out;
+    memset(&is, 0, sizeof is);
+    memset(&ds, 0, sizeof ds);
+    memset(&ns, 0, sizeof ns);
+    memset(&out, 0, sizeof out);
+    assert_int_equal(vpms_can_encode_imu(NULL, 0, &is, 0, 0, fr, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_imu(&tx, 0, &is, 0, 0, NULL, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_ds(&tx, NULL, 0, 0, fr, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_ds(&tx, &ds, 0, 0, fr, 16, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_ns(NULL, &ns, 0, 0, fr, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_ns(&tx, &ns, 0, 0, NULL, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_output(&tx, &out, 1, 0, NULL, 16, &n), VPMS_E_NULL);
+    assert_int_equal(vpms_can_encode_output(&tx, &out, 1, 0, fr, 16, NULL), VPMS_E_NULL);
+    uint32_t ph[VPMS_CAN_N_PH] = { 7 };
+    static vpms_can_rx_t rx;
+    vpms_can_rx_init(&rx);
+    vpms_can_rx_totals(&rx, NULL); /* tolerated */
+    /* an output PDU through the sample receiver: decoded, reported, not a sample */
+    out.t_us = 4321;
+    out.disp_body1_m[1] = 0.25;
+    assert_int_equal(vpms_can_encode_output(&tx, &out, 0, 0, fr, 16, &n), VPMS_OK);
+    assert_true(n >= 1);
+    unsigned pdu = 99;
+    vpms_can_payload_t pl;
+    vpms_can_sample_t smp;
+    memset(&pl, 0, sizeof pl);
+    vpms_status_t st = VPMS_OK;
+    for (size_t i = 0; i < n; ++i) {
+        st = vpms_can_rx_sample(&rx, &fr[i], &smp, &pdu, &pl);
+        if (pdu == VPMS_CAN_PDU_OUT_DV) {
+            break;
+        }
+    }
+    assert_int_equal(st, VPMS_E_EMPTY);
+    assert_int_equal(pdu, VPMS_CAN_PDU_OUT_DV);
+    assert_true(pl.t_us == 4321);
+    vpms_can_rx_totals(&rx, ph);
+    assert_int_equal(ph[VPMS_CAN_PH_CRC], 0);
+    assert_true(ph[VPMS_CAN_PH_FRAMES] >= 1);
+}
+
+/* ---- the system layer: misuse, push checks, the HAL poll, a stopped filter ---- */
+/* White-box where a fault cannot be produced through the API (a covariance
+ * gone bad, as a memory upset or a numerical failure would leave it): the test
+ * writes the private state (src/sys.h) and checks what the API then reports. */
+
+static sim_scenario_t g_sc;
+static vpms_config_t g_cfg;
+static vpms_t g_sys, g_keep;
+
+/* The paper scenario's samples of tick k pushed (IMU every tick, DS every 10th,
+ * NS every 100th), then one step. */
+static vpms_status_t sys_tick_k(vpms_t *s, int k, vpms_output_t *out)
+{
+    const int64_t t = (int64_t)k * 1000;
+    vpms_imu_sample_t a, b;
+    assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU1, t, &a), VPMS_OK);
+    assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU2, t, &b), VPMS_OK);
+    if (g_cfg.use_imu1) {
+        assert_int_equal(vpms_push_imu(s, VPMS_IMU1, &a), VPMS_OK);
+    }
+    assert_int_equal(vpms_push_imu(s, VPMS_IMU2, &b), VPMS_OK);
+    if (k % 10 == 0) {
+        vpms_ds_sample_t d;
+        assert_int_equal(sim_ds_sample(&g_sc, t, &d), VPMS_OK);
+        assert_int_equal(vpms_push_ds(s, &d), VPMS_OK);
+    }
+    if (k % 100 == 0) {
+        vpms_ns_sample_t n;
+        assert_int_equal(sim_ns_sample(&g_sc, t, &n), VPMS_OK);
+        assert_int_equal(vpms_push_ns(s, &n), VPMS_OK);
+    }
+    return vpms_step(s, out);
+}
+
+static void sys_start(int use_imu1, int carry)
+{
+    assert_int_equal(sim_scenario_setup(&g_sc, &sim_preset_paper, 3u, 0.1, VPMS_CLOSED_LOOP, &g_cfg,
+                                        &g_sys), VPMS_OK);
+    g_cfg.use_imu1 = use_imu1;
+    g_cfg.ns.attitude_carry = carry;
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, &g_sc.nav_init[0], &g_sc.nav_init[1]), VPMS_OK);
+}
+
+static void assert_out_finite(const vpms_output_t *o)
+{
+    for (int i = 0; i < 3; ++i) {
+        assert_true(isfinite(o->disp_body1_m[i]) && isfinite(o->vel_body1_mps[i]));
+        assert_true(isfinite(o->disp_sigma_m[i]) && o->disp_sigma_m[i] >= 0.0);
+    }
+}
+
+/* The private state equal but for the sensor health counters. */
+static void assert_untouched_but_health(const vpms_t *now, const vpms_t *before)
+{
+    static vpms_t tmp;
+    tmp = *now;
+    memcpy(sys_priv(&tmp)->health, sys_cpriv(before)->health, sizeof sys_cpriv(before)->health);
+    assert_memory_equal(&tmp, before, sizeof tmp);
+}
+
+static void test_sys_misuse(void **state)
+{
+    (void)state;
+    static vpms_t blank;
+    memset(&blank, 0, sizeof blank);
+    vpms_output_t out;
+    vpms_imu_sample_t is;
+    vpms_ds_sample_t ds;
+    vpms_ns_sample_t ns;
+    memset(&is, 0, sizeof is);
+    memset(&ds, 0, sizeof ds);
+    memset(&ns, 0, sizeof ns);
+    const vpms_hal_t hal = { NULL, NULL, NULL, NULL, NULL, NULL };
+    /* not initialised */
+    assert_int_equal(vpms_push_imu(&blank, VPMS_IMU2, &is), VPMS_E_STATE);
+    assert_int_equal(vpms_push_ds(&blank, &ds), VPMS_E_STATE);
+    assert_int_equal(vpms_push_ns(&blank, &ns), VPMS_E_STATE);
+    assert_int_equal(vpms_step(&blank, &out), VPMS_E_STATE);
+    assert_int_equal(vpms_tick(&blank, &out), VPMS_E_STATE);
+    assert_int_equal(vpms_epoch(&blank), VPMS_E_STATE);
+    assert_int_equal(vpms_run_tick(&blank, &hal, &out), VPMS_E_STATE);
+    assert_true(vpms_next_tick_us(&blank) == 0 && vpms_next_tick_us(NULL) == 0);
+    /* NULL */
+    assert_int_equal(vpms_push_imu(NULL, VPMS_IMU2, &is), VPMS_E_NULL);
+    assert_int_equal(vpms_push_ds(&blank, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_push_ns(NULL, &ns), VPMS_E_NULL);
+    assert_int_equal(vpms_push_ns(&blank, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_tick(NULL, &out), VPMS_E_NULL);
+    assert_int_equal(vpms_epoch(NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_run_tick(NULL, &hal, &out), VPMS_E_NULL);
+    assert_int_equal(vpms_run_tick_split(&blank, NULL, &out), VPMS_E_NULL);
+    for (size_t i = 0; i < sizeof blank; ++i) {
+        assert_int_equal(((const unsigned char *)&blank)[i], 0);
+    }
+    /* vpms_init: each argument; a refusal leaves a running system as it was */
+    sys_start(1, 2);
+    for (int k = 0; k < 30; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    g_keep = g_sys;
+    vpms_nav_init_t in1 = g_sc.nav_init[0], in2 = g_sc.nav_init[1];
+    assert_int_equal(vpms_init(NULL, &g_cfg, &in1, &in2), VPMS_E_NULL);
+    assert_int_equal(vpms_init(&g_sys, NULL, &in1, &in2), VPMS_E_NULL);
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, &in1, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, NULL, &in2), VPMS_E_NULL);
+    in1.u_ecef_mps[1] = NAN;
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, &in1, &in2), VPMS_E_NONFINITE);
+    in1 = g_sc.nav_init[0];
+    in1.a_body_to_ecef[0][0] = -in1.a_body_to_ecef[0][0]; /* not a rotation */
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, &in1, &in2), VPMS_E_RANGE);
+    in1 = g_sc.nav_init[0];
+    in1.r_ecef_m[2] = 2.0 * VPMS_GEO_MAX_RADIUS_M;
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, &in1, &in2), VPMS_E_RANGE);
+    assert_memory_equal(&g_sys, &g_keep, sizeof g_sys);
+    /* without IMU1 its initial state is not needed */
+    vpms_config_t c1 = g_cfg;
+    c1.use_imu1 = 0;
+    static vpms_t s0;
+    assert_int_equal(vpms_init(&s0, &c1, NULL, &in2), VPMS_OK);
+    assert_int_equal(vpms_push_imu(&s0, VPMS_IMU1, &is), VPMS_E_STATE);
+}
+
+static void test_sys_push_checks(void **state)
+{
+    (void)state;
+    sys_start(1, 2);
+    vpms_output_t out;
+    for (int k = 0; k < 101; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    const vpms_sensor_health_t h0 = out.health[VPMS_SENSOR_NS];
+    vpms_ns_sample_t n0, n;
+    assert_int_equal(sim_ns_sample(&g_sc, 101000, &n0), VPMS_OK);
+    g_keep = g_sys;
+    n = n0; n.u_ecef_mps[2] = INFINITY;        assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_E_NONFINITE);
+    n = n0; n.a_ns_to_ecef[2][1] = NAN;        assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_E_NONFINITE);
+    n = n0; vpms_v3_scale(n0.r_ecef_m, 20.0, n.r_ecef_m); /* beyond the gravity model */
+    assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_E_RANGE);
+    n = n0;                                   /* a mirror: det -1 */
+    for (int j = 0; j < 3; ++j) {
+        n.a_ns_to_ecef[j][0] = -n.a_ns_to_ecef[j][0];
+    }
+    assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_E_RANGE);
+    n = n0; n.u_ecef_mps[0] = 2.0e4;          assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_E_RANGE);
+    n = n0; n.t_us = g_cfg.t0_us + ((int64_t)1 << 61) + 1; /* beyond the time span */
+    assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_E_TIME);
+    assert_untouched_but_health(&g_sys, &g_keep);
+    const vpms_sensor_health_t *h = &sys_cpriv(&g_sys)->health[VPMS_SENSOR_NS];
+    assert_int_equal(h->rejected_nonfinite, h0.rejected_nonfinite + 2);
+    assert_int_equal(h->rejected_range, h0.rejected_range + 3);
+    assert_int_equal(h->rejected_time, h0.rejected_time + 1);
+    /* a DS stamp before the span: rejected and counted (it also starts the
+     * clock-step watch, which needs the other sensors to agree) */
+    vpms_ds_sample_t d;
+    assert_int_equal(sim_ds_sample(&g_sc, 110000, &d), VPMS_OK);
+    d.t_us = g_cfg.t0_us - ((int64_t)1 << 61) - 1;
+    const uint32_t dt0 = sys_cpriv(&g_sys)->health[VPMS_SENSOR_DS].rejected_time;
+    assert_int_equal(vpms_push_ds(&g_sys, &d), VPMS_E_TIME);
+    assert_int_equal(sys_cpriv(&g_sys)->health[VPMS_SENSOR_DS].rejected_time, dt0 + 1);
+    assert_int_equal(sys_cpriv(&g_sys)->icnt.clock_steps, 0);
+    /* the good sample after them is taken */
+    assert_int_equal(vpms_push_ns(&g_sys, &n0), VPMS_OK);
+}
+
+/* A HAL whose reads first report a dropped (malformed) message, then give the
+ * samples of the due tick, then nothing. */
+typedef struct {
+    int64_t t_us;
+    int fmt[4];   /* E_FORMAT still to report per sensor (IMU1, IMU2, DS, NS) */
+    int done[4];
+    unsigned published;
+} poll_ctx_t;
+
+static vpms_status_t p_imu(void *c, int w, int64_t up, vpms_imu_sample_t *s)
+{
+    poll_ctx_t *p = c;
+    if (p->fmt[w] > 0) {
+        --p->fmt[w];
+        return VPMS_E_FORMAT;
+    }
+    if (p->done[w] || p->t_us > up) {
+        return VPMS_E_EMPTY;
+    }
+    p->done[w] = 1;
+    return sim_imu_sample(&g_sc, w, p->t_us, s);
+}
+static vpms_status_t p_ds(void *c, int64_t up, vpms_ds_sample_t *s)
+{
+    poll_ctx_t *p = c;
+    if (p->fmt[2] > 0) {
+        --p->fmt[2];
+        return VPMS_E_FORMAT;
+    }
+    if (p->done[2] || p->t_us > up || p->t_us % 10000 != 0) {
+        return VPMS_E_EMPTY;
+    }
+    p->done[2] = 1;
+    return sim_ds_sample(&g_sc, p->t_us, s);
+}
+static vpms_status_t p_ns(void *c, int64_t up, vpms_ns_sample_t *s)
+{
+    poll_ctx_t *p = c;
+    if (p->fmt[3] > 0) {
+        --p->fmt[3];
+        return VPMS_E_FORMAT;
+    }
+    if (p->done[3] || p->t_us > up || p->t_us % 100000 != 0) {
+        return VPMS_E_EMPTY;
+    }
+    p->done[3] = 1;
+    return sim_ns_sample(&g_sc, p->t_us, s);
+}
+static void p_pub(void *c, const vpms_output_t *o)
+{
+    poll_ctx_t *p = c;
+    (void)o;
+    ++p->published;
+}
+
+static void test_sys_hal_poll(void **state)
+{
+    (void)state;
+    sys_start(1, 2);
+    poll_ctx_t pc;
+    memset(&pc, 0, sizeof pc);
+    const vpms_hal_t hal = { &pc, NULL, p_imu, p_ds, p_ns, p_pub };
+    vpms_output_t out;
+    for (int k = 0; k < 200; ++k) {
+        pc.t_us = (int64_t)k * 1000;
+        memset(pc.done, 0, sizeof pc.done);
+        for (int i = 0; i < 4; ++i) {
+            pc.fmt[i] = (k % 7 == 0) ? 2 : 0; /* dropped messages: read on */
+        }
+        assert_int_equal(vpms_run_tick(&g_sys, &hal, &out), VPMS_OK);
+    }
+    assert_int_equal(pc.published, 200);
+    assert_int_equal(out.health[VPMS_SENSOR_IMU1].accepted, 200);
+    assert_int_equal(out.health[VPMS_SENSOR_IMU2].accepted, 200);
+    assert_int_equal(out.health[VPMS_SENSOR_DS].accepted, 20);
+    assert_int_equal(out.health[VPMS_SENSOR_NS].accepted, 2);
+    /* a HAL without sensors and without a publisher: every IMU sample missing */
+    const vpms_hal_t none = { &pc, NULL, NULL, NULL, NULL, NULL };
+    assert_int_equal(vpms_run_tick(&g_sys, &none, &out), VPMS_OK);
+    assert_int_equal(vpms_run_tick(&g_sys, &none, NULL), VPMS_OK);
+    assert_int_equal(pc.published, 200);
+    assert_int_equal(sys_cpriv(&g_sys)->health[VPMS_SENSOR_IMU2].missing,
+                     out.health[VPMS_SENSOR_IMU2].missing + 1);
+}
+
+/* A filter whose covariance is found bad stops: vpms_step returns
+ * VPMS_E_NOT_POSDEF on every tick from then, the output is flagged stopped
+ * and invalid, its measurements are counted rejected, the outputs stay finite. */
+static void check_stop(int which)
+{
+    sys_start(1, 2);
+    vpms_output_t out;
+    int k = 0;
+    for (; k < 300; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    filt_t *f = &sys_priv(&g_sys)->filt[which];
+    f->ud.ud[VPMS_UD_IDX(2, 2)] = -1.0;
+    const vpms_sensor_health_t h0 = out.health[VPMS_SENSOR_DS], n0 = out.health[VPMS_SENSOR_NS];
+    int bad_ticks = 0;
+    for (; k < 600; ++k) {
+        const vpms_status_t st = sys_tick_k(&g_sys, k, &out);
+        if (st == VPMS_E_NOT_POSDEF) {
+            ++bad_ticks;
+            assert_true(out.integrity & VPMS_INV_STOPPED);
+            assert_int_equal(out.valid, 0);
+        } else {
+            assert_int_equal(bad_ticks, 0); /* once stopped, stopped for good */
+        }
+        assert_out_finite(&out);
+    }
+    assert_true(bad_ticks >= 290);
+    assert_int_equal(f->bad, 1);
+    if (which == VPMS_IMU2) {
+        /* every DS sample after the stop has no filter to take it */
+        assert_true(out.health[VPMS_SENSOR_DS].rejected_gate >= h0.rejected_gate + 28);
+        assert_int_equal(out.health[VPMS_SENSOR_DS].accepted, h0.accepted + 1);
+    } else {
+        assert_true(out.health[VPMS_SENSOR_NS].accepted >= n0.accepted + 2);
+    }
+}
+
+static void test_sys_filter_stops(void **state)
+{
+    (void)state;
+    check_stop(VPMS_IMU2);
+    check_stop(VPMS_IMU1);
+}
+
+/* The NS attitude carried to the epoch by each mode, and without IMU1: after
+ * 3 s each meets the integrity rule (a valid output within 5 sigma of the truth). */
+static void test_sys_carry_modes(void **state)
+{
+    (void)state;
+    const int modes[4][2] = { { 1, 0 }, { 1, 1 }, { 1, 3 }, { 0, 2 } };
+    for (int m = 0; m < 4; ++m) {
+        sys_start(modes[m][0], modes[m][1]);
+        vpms_output_t out;
+        for (int k = 0; k < 3000; ++k) {
+            assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+        }
+        sim_truth_t tr;
+        assert_int_equal(sim_truth_eval(&g_sc, out.t_us, &tr), VPMS_OK);
+        assert_out_finite(&out);
+        for (int i = 0; i < 3; ++i) {
+            const double e = fabs(out.disp_body1_m[i] - tr.disp_body1_m[i]);
+            assert_true(e <= 5.0 * out.disp_sigma_m[i]);
+            assert_true(e < 0.2);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -550,6 +1151,16 @@ int main(void)
         cmocka_unit_test(test_hpf_bad_input),
         cmocka_unit_test(test_cancodec_bad_arguments),
         cmocka_unit_test(test_errmodel_bad_arguments),
+        cmocka_unit_test(test_errmodel_each_argument),
+        cmocka_unit_test(test_mech_each_argument),
+        cmocka_unit_test(test_hpf_first_component),
+        cmocka_unit_test(test_ud_model_checks),
+        cmocka_unit_test(test_cancodec_each_argument),
+        cmocka_unit_test(test_sys_misuse),
+        cmocka_unit_test(test_sys_push_checks),
+        cmocka_unit_test(test_sys_hal_poll),
+        cmocka_unit_test(test_sys_filter_stops),
+        cmocka_unit_test(test_sys_carry_modes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -55,6 +55,77 @@ static void test_config(void **state)
     }
 }
 
+/* Every term of the configuration check false on its own (each limit of each
+ * field, NaN or infinity where the range is open), the tracker untouched; a
+ * one-tap FIR is fine without decimation only. */
+static void test_config_every_bound(void **state)
+{
+    (void)state;
+    vpms_modal_config_t good, c;
+    assert_int_equal(vpms_modal_default_config(&good), VPMS_OK);
+    assert_int_equal(vpms_modal_init(&trk, &good), VPMS_OK);
+    memcpy(&trk2, &trk, sizeof trk);
+#define BAD(stmt)                                                      \
+    do {                                                               \
+        c = good;                                                      \
+        stmt;                                                          \
+        assert_int_equal(vpms_modal_init(&trk, &c), VPMS_E_CONFIG);    \
+        assert_memory_equal(&trk, &trk2, sizeof trk);                  \
+    } while (0)
+    BAD(c.rate_hz = 9.5);
+    BAD(c.rate_hz = 20001.0);
+    BAD(c.decim = 1001u);
+    BAD(c.fir_taps = 0u);
+    BAD(c.fir_taps = 1u);                  /* no FIR with decimation 20 */
+    BAD(c.fir_cut_rel = 0.0);
+    BAD(c.fir_cut_rel = 0.51);
+    BAD(c.band_lo_hz = 0.0);
+    BAD(c.zeta_max = 0.0);
+    BAD(c.sig_f_rel_max = 0.0);
+    BAD(c.sig_f_rel_max = 1.01);
+    BAD(c.sig_z_rel_max = 0.0);
+    BAD(c.sig_z_rel_max = 10.5);
+    BAD(c.memory_s = INFINITY);
+    BAD(c.solve_every = 0u);
+    BAD(c.solve_every = 1000001u);
+    BAD(c.solve_in_push = 2u);
+    BAD(c.block_s = 2.0e4 + 1.0);          /* 1e6 decimated samples + 50 */
+    BAD(c.warmup_s = -1.0);
+    BAD(c.warmup_s = INFINITY);
+    BAD(c.match_rel = 0.0);
+    BAD(c.match_rel = 1.0);
+    BAD(c.max_miss = 0u);
+    BAD(c.trend_memory_s = 0.0);
+    BAD(c.trend_memory_s = INFINITY);
+    BAD(c.warn_damping = -0.01);
+    BAD(c.warn_damping = 1.0);
+    BAD(c.horizon_s = -1.0);
+    BAD(c.horizon_s = INFINITY);
+    BAD(c.k_sigma = -1.0);
+    BAD(c.k_sigma = INFINITY);
+    BAD(c.trend_min_s = -1.0);
+    BAD(c.trend_min_s = INFINITY);
+#undef BAD
+    /* the limits themselves are accepted */
+    c = good;
+    c.rate_hz = 20000.0; c.decim = 1000u; c.band_hi_hz = 9.9; c.band_lo_hz = 1.0; c.block_s = 2.0;
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    c = good;
+    c.fir_taps = 1u; c.decim = 1u; c.band_hi_hz = 15.0; /* fs_d = 1 kHz */
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    c = good;
+    c.fir_cut_rel = 0.5; c.sig_f_rel_max = 1.0; c.sig_z_rel_max = 10.0; c.solve_every = 1000000u;
+    c.warn_damping = 0.0; c.horizon_s = 0.0; c.k_sigma = 0.0; c.trend_min_s = 0.0; c.warmup_s = 0.0;
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    /* the middle input component is checked too; the report reader wants a tracker */
+    const double bad[3] = { 0.0, NAN, 0.0 };
+    assert_int_equal(vpms_modal_push(&trk, bad), VPMS_E_NONFINITE);
+    vpms_modal_report_t r;
+    assert_int_equal(vpms_modal_get(NULL, &r), VPMS_E_NULL);
+    assert_int_equal(vpms_modal_get(&trk, &r), VPMS_OK);
+    assert_int_equal(r.n_rejected, 1);
+}
+
 static void test_input_checks(void **state)
 {
     (void)state;
@@ -281,6 +352,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_config),
+        cmocka_unit_test(test_config_every_bound),
         cmocka_unit_test(test_input_checks),
         cmocka_unit_test(test_free_decay),
         cmocka_unit_test(test_turbulence_accuracy),
