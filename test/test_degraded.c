@@ -1140,6 +1140,91 @@ static void test_sys_carry_modes(void **state)
     }
 }
 
+/* Stuck detection switched off (integrity.stuck_count 0): bit-identical
+ * repeats are accepted, none counted stuck, the output never flagged stuck. */
+static void test_sys_stuck_off(void **state)
+{
+    (void)state;
+    sys_start(1, 2);
+    g_cfg.integrity.stuck_count = 0u;
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, &g_sc.nav_init[0], &g_sc.nav_init[1]), VPMS_OK);
+    vpms_output_t out;
+    int k = 0;
+    for (; k < 50; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    vpms_imu_sample_t a, b;
+    assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU1, (int64_t)k * 1000, &a), VPMS_OK);
+    assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU2, (int64_t)k * 1000, &b), VPMS_OK);
+    for (int j = 0; j < 40; ++j, ++k) {
+        a.t_us = b.t_us = (int64_t)k * 1000;
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU1, &a), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &b), VPMS_OK);
+        (void)vpms_step(&g_sys, &out);
+        assert_int_equal(out.integrity & VPMS_INV_STUCK, 0);
+    }
+    assert_int_equal(out.health[VPMS_SENSOR_IMU2].rejected_stuck, 0);
+    assert_int_equal(out.health[VPMS_SENSOR_IMU2].accepted, 90);
+}
+
+/* Without IMU1 the NS is the base: once it is older than ns.max_age_s the
+ * output has no base (flagged, invalid, finite), and the DS samples of those
+ * epochs are counted as having nothing to be compared with. */
+static void test_sys_no_base(void **state)
+{
+    (void)state;
+    sys_start(0, 2);
+    vpms_output_t out;
+    int k = 0;
+    for (; k <= 200; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    assert_int_equal(out.integrity & VPMS_INV_NO_BASE, 0);
+    const uint32_t gate0 = out.health[VPMS_SENSOR_DS].rejected_gate;
+    const int last = 200 + (int)(g_cfg.ns.max_age_s * 1000.0) + 300;
+    int nobase = 0;
+    for (; k < last; ++k) {
+        const int64_t t = (int64_t)k * 1000;
+        vpms_imu_sample_t b;
+        assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU2, t, &b), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &b), VPMS_OK);
+        if (k % 10 == 0) {
+            vpms_ds_sample_t d;
+            assert_int_equal(sim_ds_sample(&g_sc, t, &d), VPMS_OK);
+            assert_int_equal(vpms_push_ds(&g_sys, &d), VPMS_OK);
+        }
+        (void)vpms_step(&g_sys, &out);
+        assert_out_finite(&out);
+        if (out.integrity & VPMS_INV_NO_BASE) {
+            ++nobase;
+            assert_true(out.integrity & VPMS_INV_NS_STALE);
+            assert_int_equal(out.valid, 0);
+        }
+    }
+    assert_true(nobase >= 250);
+    assert_true(out.health[VPMS_SENSOR_DS].rejected_gate >= gate0 + 25);
+}
+
+/* Open loop without IMU1: 3 s of the paper scenario, finite, within 5 sigma. */
+static void test_sys_open_loop_without_imu1(void **state)
+{
+    (void)state;
+    assert_int_equal(sim_scenario_setup(&g_sc, &sim_preset_paper, 3u, 0.1, VPMS_OPEN_LOOP, &g_cfg,
+                                        &g_sys), VPMS_OK);
+    g_cfg.use_imu1 = 0;
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, NULL, &g_sc.nav_init[1]), VPMS_OK);
+    vpms_output_t out;
+    for (int k = 0; k < 3000; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    sim_truth_t tr;
+    assert_int_equal(sim_truth_eval(&g_sc, out.t_us, &tr), VPMS_OK);
+    assert_out_finite(&out);
+    for (int i = 0; i < 3; ++i) {
+        assert_true(fabs(out.disp_body1_m[i] - tr.disp_body1_m[i]) <= 5.0 * out.disp_sigma_m[i]);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1161,6 +1246,9 @@ int main(void)
         cmocka_unit_test(test_sys_hal_poll),
         cmocka_unit_test(test_sys_filter_stops),
         cmocka_unit_test(test_sys_carry_modes),
+        cmocka_unit_test(test_sys_stuck_off),
+        cmocka_unit_test(test_sys_no_base),
+        cmocka_unit_test(test_sys_open_loop_without_imu1),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -152,6 +152,45 @@ static void test_input_checks(void **state)
     assert_memory_equal(&trk, &trk2, sizeof trk);
 }
 
+/* The free decay of test_free_decay with the correlations taken of the
+ * displacement itself (diff_order 0) and of its second difference (2):
+ * differencing keeps the poles, so both still return them exactly. */
+static void test_free_decay_diff_orders(void **state)
+{
+    (void)state;
+    for (uint32_t order = 0; order <= 2u; order += 2u) {
+        vpms_modal_config_t c;
+        (void)vpms_modal_default_config(&c);
+        c.warmup_s = 0.0;
+        c.diff_order = order;
+        assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+        const double f[2] = {3.0, 7.5}, z[2] = {0.02, 0.04};
+        for (long k = 0; k < 60000; ++k) {
+            const double t = k * 1e-3;
+            double q[2];
+            for (int i = 0; i < 2; ++i) {
+                const double w = 2.0 * PI * f[i], wd = w * sqrt(1.0 - z[i] * z[i]);
+                q[i] = (i ? 0.004 : 0.01) * exp(-z[i] * w * t) * cos(wd * t + 0.3 * i);
+            }
+            const double x[3] = {q[1], 0.8 * q[0], 0.6 * q[0]};
+            assert_int_equal(vpms_modal_push(&trk, x), VPMS_OK);
+        }
+        vpms_modal_report_t r;
+        assert_int_equal(vpms_modal_get(&trk, &r), VPMS_OK);
+        for (int i = 0; i < 2; ++i) {
+            const vpms_modal_mode_t *o = NULL;
+            for (int j = 0; j < VPMS_MODES; ++j) {
+                if ((r.mode[j].flags & VPMS_MODAL_F_VALID) && fabs(r.mode[j].freq_hz / f[i] - 1.0) < 0.01) {
+                    o = &r.mode[j];
+                }
+            }
+            assert_non_null(o);
+            assert_true(fabs(o->freq_hz / f[i] - 1.0) < 1e-6);
+            assert_true(fabs(o->damping - z[i]) < 1e-6);
+        }
+    }
+}
+
 /* Free decay of two modes along different axes (no noise): the sample
  * correlations are exact combinations of the poles' damped exponentials
  * (the sums over the record converge: the decay is complete), so frequency
@@ -355,6 +394,7 @@ int main(void)
         cmocka_unit_test(test_config_every_bound),
         cmocka_unit_test(test_input_checks),
         cmocka_unit_test(test_free_decay),
+        cmocka_unit_test(test_free_decay_diff_orders),
         cmocka_unit_test(test_turbulence_accuracy),
         cmocka_unit_test(test_sigma_consistency),
         cmocka_unit_test(test_flutter),
