@@ -986,6 +986,13 @@ static void test_sys_push_checks(void **state)
     assert_int_equal(sys_cpriv(&g_sys)->icnt.clock_steps, 0);
     /* the good sample after them is taken */
     assert_int_equal(vpms_push_ns(&g_sys, &n0), VPMS_OK);
+    /* an IMU specific force beyond the sensor's range */
+    vpms_imu_sample_t is;
+    assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU2, 101000, &is), VPMS_OK);
+    is.f_body_mps2[2] = 1.01 * g_cfg.imu[VPMS_IMU2].max_specific_force_mps2;
+    const uint32_t r0 = sys_cpriv(&g_sys)->health[VPMS_SENSOR_IMU2].rejected_range;
+    assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &is), VPMS_E_RANGE);
+    assert_int_equal(sys_cpriv(&g_sys)->health[VPMS_SENSOR_IMU2].rejected_range, r0 + 1);
 }
 
 /* A HAL whose reads first report a dropped (malformed) message, then give the
@@ -1225,6 +1232,113 @@ static void test_sys_open_loop_without_imu1(void **state)
     }
 }
 
+/* The NS: a sample pushed ahead of its tick waits in the queue for it; a
+ * 1.5 s outage is flagged while it lasts and the samples after it are taken
+ * (the IMU1 -> NS mounting filter then takes a full step); a latency beyond
+ * IMU1's attitude history (VPMS_ATT_HIST ticks) uses its oldest attitude. */
+static void test_sys_ns_timing(void **state)
+{
+    (void)state;
+    sys_start(1, 3);
+    vpms_output_t out;
+    int k = 0;
+    for (; k < 199; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    const uint32_t acc0 = out.health[VPMS_SENSOR_NS].accepted;
+    /* the tick-200 NS sample pushed now (one tick early): taken at tick 200 */
+    vpms_ns_sample_t n;
+    assert_int_equal(sim_ns_sample(&g_sc, 200000, &n), VPMS_OK);
+    assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_OK);
+    vpms_imu_sample_t a, b;
+    for (int j = 0; j < 2; ++j, ++k) {
+        assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU1, (int64_t)k * 1000, &a), VPMS_OK);
+        assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU2, (int64_t)k * 1000, &b), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU1, &a), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &b), VPMS_OK);
+        if (k % 10 == 0) {
+            vpms_ds_sample_t d;
+            assert_int_equal(sim_ds_sample(&g_sc, (int64_t)k * 1000, &d), VPMS_OK);
+            assert_int_equal(vpms_push_ds(&g_sys, &d), VPMS_OK);
+        }
+        assert_int_equal(vpms_step(&g_sys, &out), VPMS_OK);
+        assert_int_equal(out.health[VPMS_SENSOR_NS].accepted, acc0 + (uint32_t)j);
+    }
+    /* an outage: IMU and DS only for 1.5 s */
+    int stale = 0;
+    for (; k < 1800; ++k) {
+        const int64_t t = (int64_t)k * 1000;
+        assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU1, t, &a), VPMS_OK);
+        assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU2, t, &b), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU1, &a), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &b), VPMS_OK);
+        if (k % 10 == 0) {
+            vpms_ds_sample_t d;
+            assert_int_equal(sim_ds_sample(&g_sc, t, &d), VPMS_OK);
+            assert_int_equal(vpms_push_ds(&g_sys, &d), VPMS_OK);
+        }
+        (void)vpms_step(&g_sys, &out);
+        assert_out_finite(&out);
+        stale += (out.integrity & VPMS_INV_NS_STALE) != 0;
+    }
+    assert_true(stale >= 1000);
+    /* then the NS again, 100 ms late (beyond the 64-tick attitude history) */
+    const uint32_t acc1 = out.health[VPMS_SENSOR_NS].accepted;
+    for (; k < 3500; ++k) {
+        const int64_t t = (int64_t)k * 1000;
+        assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU1, t, &a), VPMS_OK);
+        assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU2, t, &b), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU1, &a), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &b), VPMS_OK);
+        if (k % 10 == 0) {
+            vpms_ds_sample_t d;
+            assert_int_equal(sim_ds_sample(&g_sc, t, &d), VPMS_OK);
+            assert_int_equal(vpms_push_ds(&g_sys, &d), VPMS_OK);
+        }
+        if (k % 100 == 0) {
+            assert_int_equal(sim_ns_sample(&g_sc, t - 100000, &n), VPMS_OK);
+            assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_OK);
+        }
+        (void)vpms_step(&g_sys, &out);
+        assert_out_finite(&out);
+    }
+    assert_int_equal(out.health[VPMS_SENSOR_NS].accepted, acc1 + 17);
+    assert_int_equal(out.integrity & VPMS_INV_NS_STALE, 0);
+}
+
+/* A DS at half the epoch rate (50 Hz, epochs at 100 Hz): the epochs between
+ * its samples do not count it missing. */
+static void test_sys_ds_half_rate(void **state)
+{
+    (void)state;
+    assert_int_equal(sim_scenario_setup(&g_sc, &sim_preset_paper, 3u, 0.1, VPMS_CLOSED_LOOP, &g_cfg,
+                                        &g_sys), VPMS_OK);
+    g_cfg.ds_rate_hz = 50;
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, &g_sc.nav_init[0], &g_sc.nav_init[1]), VPMS_OK);
+    vpms_output_t out;
+    for (int k = 0; k < 1000; ++k) {
+        const int64_t t = (int64_t)k * 1000;
+        vpms_imu_sample_t a, b;
+        assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU1, t, &a), VPMS_OK);
+        assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU2, t, &b), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU1, &a), VPMS_OK);
+        assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &b), VPMS_OK);
+        if (k % 20 == 0) {
+            vpms_ds_sample_t d;
+            assert_int_equal(sim_ds_sample(&g_sc, t, &d), VPMS_OK);
+            assert_int_equal(vpms_push_ds(&g_sys, &d), VPMS_OK);
+        }
+        if (k % 100 == 0) {
+            vpms_ns_sample_t n;
+            assert_int_equal(sim_ns_sample(&g_sc, t, &n), VPMS_OK);
+            assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_OK);
+        }
+        assert_int_equal(vpms_step(&g_sys, &out), VPMS_OK);
+    }
+    assert_int_equal(out.health[VPMS_SENSOR_DS].missing, 0);
+    assert_int_equal(out.health[VPMS_SENSOR_DS].accepted + out.health[VPMS_SENSOR_DS].rejected_gate, 50);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1249,6 +1363,8 @@ int main(void)
         cmocka_unit_test(test_sys_stuck_off),
         cmocka_unit_test(test_sys_no_base),
         cmocka_unit_test(test_sys_open_loop_without_imu1),
+        cmocka_unit_test(test_sys_ns_timing),
+        cmocka_unit_test(test_sys_ds_half_rate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
