@@ -445,6 +445,7 @@ static void test_errmodel_bad_arguments(void **state)
     assert_int_equal(vpms_em_internal_index((vpms_em_kind_t)7, 0), -1);
     assert_int_equal(vpms_em_paper_index(VPMS_EM_IMU1, VPMS_X1_N), -1);
     assert_int_equal(vpms_em_paper_index(VPMS_EM_IMU1, -3), -1);
+    assert_int_equal(vpms_em_paper_index((vpms_em_kind_t)7, 0), -1);
     for (int k = 0; k < VPMS_X1_N; ++k) {
         assert_int_equal(vpms_em_paper_index(VPMS_EM_IMU1, vpms_em_internal_index(VPMS_EM_IMU1, k)), k);
     }
@@ -1071,11 +1072,23 @@ static void test_sys_hal_poll(void **state)
     assert_int_equal(out.health[VPMS_SENSOR_IMU2].accepted, 200);
     assert_int_equal(out.health[VPMS_SENSOR_DS].accepted, 20);
     assert_int_equal(out.health[VPMS_SENSOR_NS].accepted, 2);
+    /* a port that reports malformed messages without end: each sensor is read
+     * VPMS_QUEUE_LEN times per tick, no more (the tick stays bounded) */
+    pc.t_us = 200000;
+    memset(pc.done, 0, sizeof pc.done);
+    for (int i = 0; i < 4; ++i) {
+        pc.fmt[i] = 1000;
+    }
+    assert_int_equal(vpms_run_tick(&g_sys, &hal, &out), VPMS_OK);
+    for (int i = 0; i < 4; ++i) {
+        assert_int_equal(pc.fmt[i], 1000 - VPMS_QUEUE_LEN);
+    }
+    assert_int_equal(pc.published, 201);
     /* a HAL without sensors and without a publisher: every IMU sample missing */
     const vpms_hal_t none = { &pc, NULL, NULL, NULL, NULL, NULL };
     assert_int_equal(vpms_run_tick(&g_sys, &none, &out), VPMS_OK);
     assert_int_equal(vpms_run_tick(&g_sys, &none, NULL), VPMS_OK);
-    assert_int_equal(pc.published, 200);
+    assert_int_equal(pc.published, 201);
     assert_int_equal(sys_cpriv(&g_sys)->health[VPMS_SENSOR_IMU2].missing,
                      out.health[VPMS_SENSOR_IMU2].missing + 1);
 }

@@ -130,6 +130,34 @@ static void test_same_accuracy(void **state)
     assert_true(worst > 0.0); /* it is a different schedule, not a copy */
 }
 
+/* The hand-off tick: a configured D (3) instead of the automatic
+ * filter_divisor / 2, and the automatic 1 with an epoch at every tick. */
+static void test_apply_ticks(void **state)
+{
+    (void)state;
+    const uint32_t div[2] = { 10u, 1u }, d[2] = { 3u, 0u };
+    for (int c = 0; c < 2; ++c) {
+        vpms_config_t cfg;
+        assert_int_equal(sim_scenario_setup(&g_sc, sim_preset_find("paper"), 3u, 0.1, VPMS_CLOSED_LOOP,
+                                            &cfg, &g_sys), VPMS_OK);
+        cfg.filter_divisor = div[c];
+        cfg.epoch_apply_ticks = d[c];
+        assert_int_equal(vpms_init(&g_sys, &cfg, &g_sc.nav_init[0], &g_sc.nav_init[1]), VPMS_OK);
+        vpms_hal_t hal;
+        assert_int_equal(sim_port_init(&g_port, &g_sc, 200000, &hal), VPMS_OK);
+        for (int k = 0; k < 200; ++k) {
+            sim_port_set_time(&g_port, (int64_t)k * 1000);
+            assert_int_equal(vpms_run_tick_split(&g_sys, &hal, &g_out[k]), VPMS_OK);
+            assert_int_equal(vpms_epoch(&g_sys), VPMS_OK);
+            const int due = c == 0 ? (k % 10 == 3) : (k >= 1);
+            assert_int_equal(g_out[k].filter_updated, due);
+        }
+        assert_int_equal(g_out[199].sched.epochs_late, 0);
+        assert_int_equal(g_out[199].sched.epochs_skipped, 0);
+        assert_int_equal(g_out[199].sched.epochs_applied, c == 0 ? 20 : 199);
+    }
+}
+
 static void test_refused(void **state)
 {
     (void)state;
@@ -158,6 +186,7 @@ int main(void)
         cmocka_unit_test(test_late_and_skipped),
         cmocka_unit_test(test_same_accuracy),
         cmocka_unit_test(test_refused),
+        cmocka_unit_test(test_apply_ticks),
     };
     return cmocka_run_group_tests_name("sched", tests, NULL, NULL);
 }

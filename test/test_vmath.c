@@ -340,6 +340,9 @@ static void test_aliasing(void **state)
     double bad[4] = { 0, 0, 0, 0 };
     assert_int_equal(vpms_q_normalize(bad, bad), 0);
     assert_true(bad[0] == 1.0);
+    double inf[4] = { 0, INFINITY, 0, 0 }; /* not finite: the identity as well */
+    assert_int_equal(vpms_q_normalize(inf, inf), 0);
+    assert_true(inf[0] == 1.0 && inf[1] == 0.0 && inf[2] == 0.0 && inf[3] == 0.0);
 }
 
 int main(void)
