@@ -1352,6 +1352,100 @@ static void test_sys_ds_half_rate(void **state)
     assert_int_equal(out.health[VPMS_SENSOR_DS].accepted + out.health[VPMS_SENSOR_DS].rejected_gate, 50);
 }
 
+/* Every sensor's clock steps +1 s and stays. With samples of each sensor queued
+ * ahead at the moment the grid is re-synchronised, they move with it; without
+ * IMU1 the DS and IMU2 alone confirm the step (the DS pushed first, so its
+ * push is the one that completes the evidence). */
+static void push_stepped(int k, int64_t shift, int ds_first)
+{
+    const int64_t t = (int64_t)k * 1000;
+    vpms_imu_sample_t a, b;
+    vpms_ds_sample_t d;
+    assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU1, t, &a), VPMS_OK);
+    assert_int_equal(sim_imu_sample(&g_sc, VPMS_IMU2, t, &b), VPMS_OK);
+    a.t_us += shift;
+    b.t_us += shift;
+    if (k % 10 == 0) {
+        assert_int_equal(sim_ds_sample(&g_sc, t, &d), VPMS_OK);
+        d.t_us += shift;
+        if (ds_first) {
+            (void)vpms_push_ds(&g_sys, &d);
+        }
+    }
+    if (g_cfg.use_imu1) {
+        (void)vpms_push_imu(&g_sys, VPMS_IMU1, &a);
+    }
+    (void)vpms_push_imu(&g_sys, VPMS_IMU2, &b);
+    if (k % 10 == 0 && !ds_first) {
+        (void)vpms_push_ds(&g_sys, &d);
+    }
+    if (k % 100 == 0) {
+        vpms_ns_sample_t n;
+        assert_int_equal(sim_ns_sample(&g_sc, t, &n), VPMS_OK);
+        n.t_us += shift;
+        (void)vpms_push_ns(&g_sys, &n);
+    }
+}
+
+static void test_sys_clock_step_queued(void **state)
+{
+    (void)state;
+    /* (a) with IMU1, a short confirmation, one sample of each sensor queued ahead */
+    sys_start(1, 2);
+    g_cfg.integrity.clock_step_confirm_s = 0.005;
+    assert_int_equal(vpms_init(&g_sys, &g_cfg, &g_sc.nav_init[0], &g_sc.nav_init[1]), VPMS_OK);
+    vpms_output_t out;
+    int k = 0;
+    for (; k < 100; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    const struct vpms_sys *p = sys_cpriv(&g_sys);
+    vpms_imu_sample_t a = p->held[VPMS_IMU1], b = p->held[VPMS_IMU2];
+    a.t_us = b.t_us = 112000;
+    vpms_ds_sample_t d;
+    assert_int_equal(sim_ds_sample(&g_sc, 99500, &d), VPMS_OK);
+    d.t_us = 150000;
+    vpms_ns_sample_t n = p->ns;
+    n.t_us = 150000;
+    assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU1, &a), VPMS_OK);
+    assert_int_equal(vpms_push_imu(&g_sys, VPMS_IMU2, &b), VPMS_OK);
+    assert_int_equal(vpms_push_ds(&g_sys, &d), VPMS_OK);
+    assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_OK);
+    int resync_tick = -1;
+    for (; k < 200; ++k) {
+        push_stepped(k, 1000000, 0);
+        (void)vpms_step(&g_sys, &out);
+        assert_out_finite(&out);
+        if (resync_tick < 0 && out.counters.clock_steps == 1u) {
+            resync_tick = k;
+            /* the queued ones moved with the grid, by the same whole ticks */
+            const int64_t shift = p->cfg.t0_us - g_cfg.t0_us;
+            assert_true(shift == 1000000);
+            assert_int_equal(p->ring[VPMS_SENSOR_NS].count, 1);
+            assert_true(p->ns_q[p->ring[VPMS_SENSOR_NS].head].t_us == 150000 + shift);
+            assert_true(p->ds_q[p->ring[VPMS_SENSOR_DS].head].t_us == 150000 + shift);
+            assert_true(p->imu_q[VPMS_IMU2][p->ring[VPMS_SENSOR_IMU2].head].t_us == 112000 + shift);
+            assert_true(p->imu_q[VPMS_IMU1][p->ring[VPMS_SENSOR_IMU1].head].t_us == 112000 + shift);
+        }
+    }
+    assert_true(resync_tick > 100 && resync_tick < 112);
+    assert_int_equal(out.counters.clock_steps, 1);
+    assert_true(vpms_next_tick_us(&g_sys) == 200000 + 1000000);
+    /* (b) without IMU1 */
+    sys_start(0, 2);
+    for (k = 0; k < 100; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    for (; k < 200; ++k) {
+        push_stepped(k, 1000000, 1);
+        (void)vpms_step(&g_sys, &out);
+        assert_out_finite(&out);
+    }
+    assert_int_equal(out.counters.clock_steps, 1);
+    assert_true(vpms_next_tick_us(&g_sys) == 200000 + 1000000);
+    assert_int_equal(out.integrity & VPMS_INV_COAST_IMU2, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1378,6 +1472,7 @@ int main(void)
         cmocka_unit_test(test_sys_open_loop_without_imu1),
         cmocka_unit_test(test_sys_ns_timing),
         cmocka_unit_test(test_sys_ds_half_rate),
+        cmocka_unit_test(test_sys_clock_step_queued),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
