@@ -1446,6 +1446,44 @@ static void test_sys_clock_step_queued(void **state)
     assert_int_equal(out.integrity & VPMS_INV_COAST_IMU2, 0);
 }
 
+/* A mechanisation that jumps 30 m (as a memory upset would leave it): its
+ * position aiding is gated from then on, and after recovery_gate_s the filter
+ * is reset from the NS (and DS): counted, flagged, accurate again. IMU1 with
+ * its attitude from the NS; IMU2 without IMU1 (velocity from the NS). */
+static void check_jump_recovered(int use_imu1, int which)
+{
+    sys_start(use_imu1, 2);
+    vpms_output_t out;
+    int k = 0;
+    for (; k < 1000; ++k) {
+        assert_int_equal(sys_tick_k(&g_sys, k, &out), VPMS_OK);
+    }
+    sys_priv(&g_sys)->mech[which].r_ecef[1] += 30.0;
+    uint32_t seen = 0;
+    for (; k < 5000; ++k) {
+        (void)sys_tick_k(&g_sys, k, &out);
+        assert_out_finite(&out);
+        seen |= out.integrity;
+    }
+    assert_true(out.counters.resets[which] >= 1u);
+    assert_true(seen & VPMS_INV_RESET);
+    assert_true(seen & VPMS_INV_GATED);
+    assert_int_equal(out.counters.ns_steps, 0);
+    sim_truth_t tr;
+    assert_int_equal(sim_truth_eval(&g_sc, out.t_us, &tr), VPMS_OK);
+    for (int i = 0; i < 3; ++i) {
+        const double e = fabs(out.disp_body1_m[i] - tr.disp_body1_m[i]);
+        assert_true(e <= 5.0 * out.disp_sigma_m[i] && e < 0.2);
+    }
+}
+
+static void test_sys_jump_recovered(void **state)
+{
+    (void)state;
+    check_jump_recovered(1, VPMS_IMU1);
+    check_jump_recovered(0, VPMS_IMU2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1473,6 +1511,7 @@ int main(void)
         cmocka_unit_test(test_sys_ns_timing),
         cmocka_unit_test(test_sys_ds_half_rate),
         cmocka_unit_test(test_sys_clock_step_queued),
+        cmocka_unit_test(test_sys_jump_recovered),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
