@@ -912,6 +912,8 @@ static void test_sys_misuse(void **state)
     assert_int_equal(vpms_push_ds(&blank, NULL), VPMS_E_NULL);
     assert_int_equal(vpms_push_ns(NULL, &ns), VPMS_E_NULL);
     assert_int_equal(vpms_push_ns(&blank, NULL), VPMS_E_NULL);
+    assert_int_equal(vpms_step(NULL, &out), VPMS_E_NULL);
+    assert_int_equal(vpms_push_ds(NULL, &ds), VPMS_E_NULL);
     assert_int_equal(vpms_tick(NULL, &out), VPMS_E_NULL);
     assert_int_equal(vpms_epoch(NULL), VPMS_E_NULL);
     assert_int_equal(vpms_run_tick(NULL, &hal, &out), VPMS_E_NULL);
@@ -963,6 +965,8 @@ static void test_sys_push_checks(void **state)
     n = n0; n.a_ns_to_ecef[2][1] = NAN;        assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_E_NONFINITE);
     n = n0; vpms_v3_scale(n0.r_ecef_m, 20.0, n.r_ecef_m); /* beyond the gravity model */
     assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_E_RANGE);
+    n = n0; vpms_v3_scale(n0.r_ecef_m, 0.1, n.r_ecef_m);  /* inside the Earth */
+    assert_int_equal(vpms_push_ns(&g_sys, &n), VPMS_E_RANGE);
     n = n0;                                   /* a mirror: det -1 */
     for (int j = 0; j < 3; ++j) {
         n.a_ns_to_ecef[j][0] = -n.a_ns_to_ecef[j][0];
@@ -974,7 +978,7 @@ static void test_sys_push_checks(void **state)
     assert_untouched_but_health(&g_sys, &g_keep);
     const vpms_sensor_health_t *h = &sys_cpriv(&g_sys)->health[VPMS_SENSOR_NS];
     assert_int_equal(h->rejected_nonfinite, h0.rejected_nonfinite + 2);
-    assert_int_equal(h->rejected_range, h0.rejected_range + 3);
+    assert_int_equal(h->rejected_range, h0.rejected_range + 4);
     assert_int_equal(h->rejected_time, h0.rejected_time + 1);
     /* a DS stamp before the span: rejected and counted (it also starts the
      * clock-step watch, which needs the other sensors to agree) */
@@ -1086,6 +1090,8 @@ static void test_sys_hal_poll(void **state)
     assert_int_equal(pc.published, 201);
     /* a HAL without sensors and without a publisher: every IMU sample missing */
     const vpms_hal_t none = { &pc, NULL, NULL, NULL, NULL, NULL };
+    assert_int_equal(vpms_run_tick(&g_sys, &hal, NULL), VPMS_OK); /* no output: nothing published */
+    assert_int_equal(pc.published, 201);
     assert_int_equal(vpms_run_tick(&g_sys, &none, &out), VPMS_OK);
     assert_int_equal(vpms_run_tick(&g_sys, &none, NULL), VPMS_OK);
     assert_int_equal(pc.published, 201);
