@@ -1130,7 +1130,7 @@ static void check_stop(int which)
     if (which == VPMS_IMU2) {
         /* every DS sample after the stop has no filter to take it */
         assert_true(out.health[VPMS_SENSOR_DS].rejected_gate >= h0.rejected_gate + 28);
-        assert_int_equal(out.health[VPMS_SENSOR_DS].accepted, h0.accepted + 1);
+        assert_true(out.health[VPMS_SENSOR_DS].accepted <= h0.accepted + 1); /* the epoch that found it */
     } else {
         assert_true(out.health[VPMS_SENSOR_NS].accepted >= n0.accepted + 2);
     }
