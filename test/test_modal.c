@@ -60,6 +60,77 @@ static void test_config(void **state)
     }
 }
 
+/* Every term of the configuration check false on its own (each limit of each
+ * field, NaN or infinity where the range is open), the tracker untouched; a
+ * one-tap FIR is fine without decimation only. */
+static void test_config_every_bound(void **state)
+{
+    (void)state;
+    vpms_modal_config_t good, c;
+    assert_int_equal(vpms_modal_default_config(&good), VPMS_OK);
+    assert_int_equal(vpms_modal_init(&trk, &good), VPMS_OK);
+    memcpy(&trk2, &trk, sizeof trk);
+#define BAD(stmt)                                                      \
+    do {                                                               \
+        c = good;                                                      \
+        stmt;                                                          \
+        assert_int_equal(vpms_modal_init(&trk, &c), VPMS_E_CONFIG);    \
+        assert_memory_equal(&trk, &trk2, sizeof trk);                  \
+    } while (0)
+    BAD(c.rate_hz = 9.5);
+    BAD(c.rate_hz = 20001.0);
+    BAD(c.decim = 1001u);
+    BAD(c.fir_taps = 0u);
+    BAD(c.fir_taps = 1u);                  /* no FIR with decimation 20 */
+    BAD(c.fir_cut_rel = 0.0);
+    BAD(c.fir_cut_rel = 0.51);
+    BAD(c.band_lo_hz = 0.0);
+    BAD(c.zeta_max = 0.0);
+    BAD(c.sig_f_rel_max = 0.0);
+    BAD(c.sig_f_rel_max = 1.01);
+    BAD(c.sig_z_rel_max = 0.0);
+    BAD(c.sig_z_rel_max = 10.5);
+    BAD(c.memory_s = INFINITY);
+    BAD(c.solve_every = 0u);
+    BAD(c.solve_every = 1000001u);
+    BAD(c.solve_in_push = 2u);
+    BAD(c.block_s = 2.0e4 + 1.0);          /* 1e6 decimated samples + 50 */
+    BAD(c.warmup_s = -1.0);
+    BAD(c.warmup_s = INFINITY);
+    BAD(c.match_rel = 0.0);
+    BAD(c.match_rel = 1.0);
+    BAD(c.max_miss = 0u);
+    BAD(c.trend_memory_s = 0.0);
+    BAD(c.trend_memory_s = INFINITY);
+    BAD(c.warn_damping = -0.01);
+    BAD(c.warn_damping = 1.0);
+    BAD(c.horizon_s = -1.0);
+    BAD(c.horizon_s = INFINITY);
+    BAD(c.k_sigma = -1.0);
+    BAD(c.k_sigma = INFINITY);
+    BAD(c.trend_min_s = -1.0);
+    BAD(c.trend_min_s = INFINITY);
+#undef BAD
+    /* the limits themselves are accepted */
+    c = good;
+    c.rate_hz = 20000.0; c.decim = 1000u; c.band_hi_hz = 9.9; c.band_lo_hz = 1.0; c.block_s = 2.0;
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    c = good;
+    c.fir_taps = 1u; c.decim = 1u; c.band_hi_hz = 15.0; /* fs_d = 1 kHz */
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    c = good;
+    c.fir_cut_rel = 0.5; c.sig_f_rel_max = 1.0; c.sig_z_rel_max = 10.0; c.solve_every = 1000000u;
+    c.warn_damping = 0.0; c.horizon_s = 0.0; c.k_sigma = 0.0; c.trend_min_s = 0.0; c.warmup_s = 0.0;
+    assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+    /* the middle input component is checked too; the report reader wants a tracker */
+    const double bad[3] = { 0.0, NAN, 0.0 };
+    assert_int_equal(vpms_modal_push(&trk, bad), VPMS_E_NONFINITE);
+    vpms_modal_report_t r;
+    assert_int_equal(vpms_modal_get(NULL, &r), VPMS_E_NULL);
+    assert_int_equal(vpms_modal_get(&trk, &r), VPMS_OK);
+    assert_int_equal(r.n_rejected, 1);
+}
+
 static void test_input_checks(void **state)
 {
     (void)state;
@@ -84,6 +155,45 @@ static void test_input_checks(void **state)
     /* everything but the counter is as before */
     trk2.n_rejected = 2;
     assert_memory_equal(&trk, &trk2, sizeof trk);
+}
+
+/* The free decay of test_free_decay with the correlations taken of the
+ * displacement itself (diff_order 0) and of its second difference (2):
+ * differencing keeps the poles, so both still return them exactly. */
+static void test_free_decay_diff_orders(void **state)
+{
+    (void)state;
+    for (uint32_t order = 0; order <= 2u; order += 2u) {
+        vpms_modal_config_t c;
+        (void)vpms_modal_default_config(&c);
+        c.warmup_s = 0.0;
+        c.diff_order = order;
+        assert_int_equal(vpms_modal_init(&trk, &c), VPMS_OK);
+        const double f[2] = {3.0, 7.5}, z[2] = {0.02, 0.04};
+        for (long k = 0; k < 60000; ++k) {
+            const double t = k * 1e-3;
+            double q[2];
+            for (int i = 0; i < 2; ++i) {
+                const double w = 2.0 * PI * f[i], wd = w * sqrt(1.0 - z[i] * z[i]);
+                q[i] = (i ? 0.004 : 0.01) * exp(-z[i] * w * t) * cos(wd * t + 0.3 * i);
+            }
+            const double x[3] = {q[1], 0.8 * q[0], 0.6 * q[0]};
+            assert_int_equal(vpms_modal_push(&trk, x), VPMS_OK);
+        }
+        vpms_modal_report_t r;
+        assert_int_equal(vpms_modal_get(&trk, &r), VPMS_OK);
+        for (int i = 0; i < 2; ++i) {
+            const vpms_modal_mode_t *o = NULL;
+            for (int j = 0; j < VPMS_MODES; ++j) {
+                if ((r.mode[j].flags & VPMS_MODAL_F_VALID) && fabs(r.mode[j].freq_hz / f[i] - 1.0) < 0.01) {
+                    o = &r.mode[j];
+                }
+            }
+            assert_non_null(o);
+            assert_true(fabs(o->freq_hz / f[i] - 1.0) < 1e-6);
+            assert_true(fabs(o->damping - z[i]) < 1e-6);
+        }
+    }
 }
 
 /* Free decay of two modes along different axes (no noise): the sample
@@ -465,8 +575,10 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_config),
+        cmocka_unit_test(test_config_every_bound),
         cmocka_unit_test(test_input_checks),
         cmocka_unit_test(test_free_decay),
+        cmocka_unit_test(test_free_decay_diff_orders),
         cmocka_unit_test(test_turbulence_accuracy),
         cmocka_unit_test(test_sigma_consistency),
         cmocka_unit_test(test_flutter),
