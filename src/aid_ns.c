@@ -67,8 +67,9 @@ void sys_ns_carried(const struct vpms_sys *s, int64_t t_us, double r_n[3], doubl
 
 /* The attitude the measurement Jacobians take (sys_aid_ds): the carried
  * attitude through an alpha-beta tracker on SO(3) (natural frequency
- * JAC_FN_HZ, damping 0.7: a constant rate is followed without lag, rotation
- * above ~1 Hz, the fuselage's vibration and IMU1's flex, is not). The DS
+ * JAC_FN_HZ, damping 0.7: a constant rate is followed without lag; rotation
+ * above ~0.4 Hz, the fuselage's vibration and IMU1's flex, is rolled off in
+ * first order, to ~5 % at 9 Hz). The DS
  * bias is observable only through the rotation of H's columns; with H
  * rotating by the carried attitude, whose error c also puts c x L into z,
  * the filter reads its own carry error as the rotation signature of a DS

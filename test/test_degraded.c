@@ -1166,6 +1166,67 @@ static void test_sys_carry_modes(void **state)
     }
 }
 
+/* The Jacobians' attitude tracker (sys_jac_track): its first call and a
+ * zero interval take the input; a constant rotation rate is followed without
+ * lag (a type-2 loop); a 9 Hz oscillation is cut to ~5 % (above ~0.4 Hz the
+ * proportional gain alpha rolls it off in first order: alpha / (2 pi f dt) =
+ * 0.0264 / 0.565 = 4.7 %); an interval long against the loop takes
+ * the input (the gain clamped at 1). */
+static double rot_angle(const double a[3][3], const double b[3][3])
+{
+    double d[3][3], phi[3];
+    vpms_m3_mult(a, b, d);
+    vpms_m3_log(CM3(d), phi);
+    return sqrt(vpms_v3_dot(phi, phi));
+}
+
+static void test_sys_jac_track(void **state)
+{
+    (void)state;
+    sys_start(1, 3);
+    struct vpms_sys *s = sys_priv(&g_sys);
+    s->have_jac = 0;
+    double a0[3][3], a[3][3], out[3][3], phi[3];
+    const double ax[3] = { 0.3, -0.5, 0.8 };
+    vpms_m3_exp(ax, a0);
+    sys_jac_track(s, CM3(a0), 0.01, out);
+    assert_memory_equal(out, a0, sizeof out);
+    /* constant rate 0.05 rad/s about a fixed axis, 60 s at 100 Hz */
+    const double w[3] = { 0.02, 0.03, -0.035 };
+    double err = 1.0;
+    for (int k = 1; k <= 6000; ++k) {
+        vpms_v3_scale(w, 0.01 * (double)k, phi);
+        double r[3][3];
+        vpms_m3_exp(phi, r);
+        vpms_m3_mul(CM3(r), CM3(a0), a);
+        sys_jac_track(s, CM3(a), 0.01, out);
+        err = rot_angle(CM3(a), CM3(out));
+    }
+    print_message("  jac tracker: constant 0.05 rad/s, lag after 60 s %.2e rad\n", err);
+    assert_true(err < 1e-9);
+    /* zero interval: restart on the input */
+    sys_jac_track(s, CM3(a0), 0.0, out);
+    assert_memory_equal(out, a0, sizeof out);
+    /* 9 Hz, 1e-3 rad about x: after 20 s the tracked attitude swings < 6e-5 rad */
+    double worst = 0.0;
+    for (int k = 1; k <= 3000; ++k) {
+        const double ang[3] = { 1e-3 * sin(2.0 * 3.14159265358979323846 * 9.0 * 0.01 * (double)k), 0.0, 0.0 };
+        double r[3][3];
+        vpms_m3_exp(ang, r);
+        vpms_m3_mul(CM3(r), CM3(a0), a);
+        sys_jac_track(s, CM3(a), 0.01, out);
+        if (k > 2000) {
+            const double e = rot_angle(CM3(out), CM3(a0));
+            worst = e > worst ? e : worst;
+        }
+    }
+    print_message("  jac tracker: 9 Hz 1e-3 rad, tracked swing %.2e rad\n", worst);
+    assert_true(worst < 6e-5 && worst > 3e-5);
+    /* a long interval: the gain clamps, the output is the input */
+    sys_jac_track(s, CM3(a), 10.0, out);
+    assert_true(rot_angle(CM3(out), CM3(a)) < 1e-12);
+}
+
 /* Stuck detection switched off (integrity.stuck_count 0): bit-identical
  * repeats are accepted, none counted stuck, the output never flagged stuck. */
 static void test_sys_stuck_off(void **state)
@@ -1511,6 +1572,7 @@ int main(void)
         cmocka_unit_test(test_sys_hal_poll),
         cmocka_unit_test(test_sys_filter_stops),
         cmocka_unit_test(test_sys_carry_modes),
+        cmocka_unit_test(test_sys_jac_track),
         cmocka_unit_test(test_sys_stuck_off),
         cmocka_unit_test(test_sys_no_base),
         cmocka_unit_test(test_sys_open_loop_without_imu1),

@@ -553,8 +553,31 @@ static void test_seq_innov(void **state)
     assert_int_equal(vpms_ud_seq_innov(&f, 0, h, rv, nu, e, alpha, wk, m * n), VPMS_E_SIZE);
     assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, e, alpha, wk, m * n - 1u), VPMS_E_SIZE);
     assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, NULL, e, alpha, wk, m * n), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_seq_innov(NULL, m, h, rv, nu, e, alpha, wk, m * n), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_seq_innov(&f, m, NULL, rv, nu, e, alpha, wk, m * n), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, NULL, nu, e, alpha, wk, m * n), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, NULL, alpha, wk, m * n), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, e, NULL, wk, m * n), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, e, alpha, NULL, m * n), VPMS_E_NULL);
+    assert_int_equal(vpms_ud_seq_innov(&f, (size_t)VPMS_UD_MAX_M + 1u, h, rv, nu, e, alpha, wk, m * n),
+                     VPMS_E_SIZE);
+    const double h5 = h[5];
+    h[5] = INFINITY;
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, e, alpha, wk, m * n), VPMS_E_NONFINITE);
+    h[5] = h5;
+    rv[0] = NAN;
+    assert_int_equal(vpms_ud_seq_innov(&f, m, h, rv, nu, e, alpha, wk, m * n), VPMS_E_NONFINITE);
+    rv[0] = 0.2;
     assert_memory_equal(e, e0, sizeof e);
     assert_memory_equal(alpha, a0, sizeof alpha);
+    /* m = 2 (the general accumulation, not the m = 3 one): the first two
+     * scalars of a sequence do not depend on the rows after them */
+    double e2[2], al2[2];
+    assert_int_equal(vpms_ud_seq_innov(&f, 2u, h, rv, nu, e2, al2, wk, m * n), VPMS_OK);
+    for (size_t a = 0; a < 2u; ++a) {
+        assert_true(fabs(e2[a] - e0[a]) <= 1e-12 * fabs(e0[a]));
+        assert_true(fabs(al2[a] - a0[a]) <= 1e-12 * a0[a]);
+    }
 }
 
 /* Read-out helpers and the innovation variance against the expanded P. */
