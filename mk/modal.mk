@@ -32,7 +32,7 @@ $(MB_DIR)/%.o: $(HDRS) tools/sim/modes.h tools/sim/rng.h
 	@mkdir -p $(@D)
 	$(XCC) $(HOST_WARN) $(XFLAGS) $(CPPFLAGS) -Itools/sim -Iport/cortexm/mps2 -c $(filter %/$*.c,$(MB_SRCS)) -o $@
 $(MB_OBJS): $(MB_SRCS)
-$(MB_ELF): $(MB_OBJS) $(BUILD)/target/fw/startup.o $(BUILD)/target/fw/semihost.o $(XBUILD)/libvpms.a port/cortexm/mps2/mps2-an500.ld
+$(MB_ELF): $(MB_OBJS) $(BUILD)/target/fw/startup.o $(BUILD)/target/fw/semihost.o $(BUILD)/target/fw/fw_marks.o $(XBUILD)/libvpms.a port/cortexm/mps2/mps2-an500.ld
 	$(FW_LINK) $(filter %.o,$^) $(XBUILD)/libvpms.a -lm -o $@
 MB_BENCH := $(BUILD)/bench/m7_modal_bench
 $(MB_BENCH): tools/target/bench-m7-modal.sh $(MB_ELF) $(BUILD)/target/insn_plugin.so

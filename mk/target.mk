@@ -13,7 +13,7 @@ TGT_SEED     ?= 1
 FW_DIR       := port/cortexm/mps2
 FW_LD        := $(FW_DIR)/mps2-an500.ld
 FW_HDRS      := $(wildcard $(FW_DIR)/*.h) $(HDRS)
-FW_SRCS      := $(FW_DIR)/startup.c $(FW_DIR)/semihost.c $(FW_DIR)/main.c $(FW_DIR)/fw_app.c
+FW_SRCS      := $(FW_DIR)/startup.c $(FW_DIR)/semihost.c $(FW_DIR)/main.c $(FW_DIR)/fw_app.c $(FW_DIR)/fw_marks.c
 FW_OBJS      := $(FW_SRCS:$(FW_DIR)/%.c=$(TGT)/fw/%.o) $(TGT)/fw/stream.o
 FW_ELF       := $(TGT)/vpms-fw.elf
 TGT_RECORD   := $(TGT)/vpms-target-record
@@ -89,7 +89,7 @@ $(TGT)/udb/eigen_block_m7.o: tools/bench/m7cycle/eigen_block_m7.cpp tools/bench/
 	$(XCXX) -std=c++14 -Wall -Wextra -Werror -fno-exceptions -fno-rtti -DEIGEN_NO_MALLOC $(XFLAGS) \
 	  -isystem $(EIGEN_INC) $(UDB_CPPFLAGS) -Itools/bench/m7cycle -c $< -o $@
 $(TGT)/udb/m7_ud_bench.o: tools/bench/m7cycle/m7cycle.h
-$(UDB_ELF): $(UDB_OBJS) $(TGT)/udb/eigen_block_m7.o $(TGT)/fw/startup.o $(TGT)/fw/semihost.o $(XBUILD)/libvpms.a $(FW_LD)
+$(UDB_ELF): $(UDB_OBJS) $(TGT)/udb/eigen_block_m7.o $(TGT)/fw/startup.o $(TGT)/fw/semihost.o $(TGT)/fw/fw_marks.o $(XBUILD)/libvpms.a $(FW_LD)
 	$(FW_LINK) $(filter %.o,$^) $(XBUILD)/libvpms.a -lm -o $@
 
 target-build: $(FW_ELF) $(FW_SPLIT_ELF) $(FW_BAD_ELF) $(UDB_ELF) $(TGT_REPLAY) $(TGT_PLUGIN)

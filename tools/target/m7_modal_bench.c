@@ -27,16 +27,9 @@ static vpms_modal_t trk;
 static vpms_modal_output_t mo;
 static sim_modes_t sm;
 
+/* the plugin's markers: port/cortexm/mps2/fw_marks.c */
 void fw_mark_tick_begin(void);
 void fw_mark_tick_end(void);
-void fw_mark_epoch(void);
-void fw_mark_calib_begin(void);
-void fw_mark_calib_end(void);
-__attribute__((noinline)) void fw_mark_tick_begin(void) { __asm__ volatile("" ::: "memory"); }
-__attribute__((noinline)) void fw_mark_tick_end(void) { __asm__ volatile("" ::: "memory"); }
-__attribute__((noinline)) void fw_mark_epoch(void) { __asm__ volatile("" ::: "memory"); }
-__attribute__((noinline)) void fw_mark_calib_begin(void) { __asm__ volatile("" ::: "memory"); }
-__attribute__((noinline)) void fw_mark_calib_end(void) { __asm__ volatile("" ::: "memory"); }
 
 /* tools/sim/modal_run.c's three-mode case (that file needs stdio). */
 static sim_mode_cfg_t mode(double f, double z, double rms, double dx, double dy, double dz)

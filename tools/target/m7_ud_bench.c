@@ -39,16 +39,9 @@ static double H[NMEAS][N], R[NMEAS], innov[NMEAS], K[N];
 static double h_rows[NMEAS * N]; /* H with row stride n, for the Eigen peer */
 static vpms_ud_t filt;
 
+/* the plugin's markers: port/cortexm/mps2/fw_marks.c */
 void fw_mark_tick_begin(void);
 void fw_mark_tick_end(void);
-void fw_mark_epoch(void);
-void fw_mark_calib_begin(void);
-void fw_mark_calib_end(void);
-__attribute__((noinline)) void fw_mark_tick_begin(void) { __asm__ volatile("" ::: "memory"); }
-__attribute__((noinline)) void fw_mark_tick_end(void) { __asm__ volatile("" ::: "memory"); }
-__attribute__((noinline)) void fw_mark_epoch(void) { __asm__ volatile("" ::: "memory"); }
-__attribute__((noinline)) void fw_mark_calib_begin(void) { __asm__ volatile("" ::: "memory"); }
-__attribute__((noinline)) void fw_mark_calib_end(void) { __asm__ volatile("" ::: "memory"); }
 
 /* newlib's assert() handler, for Eigen's eigen_assert (kept, as on the host
  * peer): report and stop, instead of newlib's stdio version (heap, files). */

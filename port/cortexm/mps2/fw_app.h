@@ -74,6 +74,9 @@ void fw_mark_tick_end(void);
 void fw_mark_epoch(void);
 void fw_mark_task_begin(void);
 void fw_mark_task_end(void);
+/* target only (fw_marks.c): around the plugin's calibration block */
+void fw_mark_calib_begin(void);
+void fw_mark_calib_end(void);
 
 /** One run in progress: what the 1 kHz context and the filter task share. */
 typedef struct {

@@ -16,8 +16,8 @@
  *   vpms-fw: vpms_t 57344 stack_high_water 8548 of 65536
  *   vpms-fw: PASS            (exit code 0; 1 on a mismatch, 2 if vpms_init fails)
  *
- * The fw_mark_* functions are where tools/target/insn_plugin.c counts:
- * noinline, each in its own section (-ffunction-sections), doing nothing.
+ * The fw_mark_* functions (fw_marks.c) are where tools/target/insn_plugin.c
+ * counts.
  */
 #include <stdint.h>
 
@@ -37,34 +37,6 @@ uint32_t fw_stack_size(void);
 static vpms_t g_sys;
 static vpms_output_t g_out;
 
-void fw_mark_calib_begin(void);
-void fw_mark_calib_end(void);
-
-__attribute__((noinline)) void fw_mark_tick_begin(void)
-{
-    __asm__ volatile("" ::: "memory");
-}
-
-__attribute__((noinline)) void fw_mark_tick_end(void)
-{
-    __asm__ volatile("" ::: "memory");
-}
-
-__attribute__((noinline)) void fw_mark_epoch(void)
-{
-    __asm__ volatile("" ::: "memory");
-}
-
-__attribute__((noinline)) void fw_mark_task_begin(void)
-{
-    __asm__ volatile("" ::: "memory");
-}
-
-__attribute__((noinline)) void fw_mark_task_end(void)
-{
-    __asm__ volatile("" ::: "memory");
-}
-
 /* Calibration of the instruction counter: exactly 1000 NOPs and a return,
  * between its own two markers (the plugin reports the count it saw). */
 void fw_calib_block(void);
@@ -80,16 +52,6 @@ __asm__(".syntax unified\n"
         "bx lr\n"
         ".size fw_calib_block, . - fw_calib_block\n"
         ".text\n");
-
-__attribute__((noinline)) void fw_mark_calib_begin(void)
-{
-    __asm__ volatile("" ::: "memory");
-}
-
-__attribute__((noinline)) void fw_mark_calib_end(void)
-{
-    __asm__ volatile("" ::: "memory");
-}
 
 #if FW_SPLIT_SCHED
 /* Split scheduling as firmware does it: the 1 kHz tick in the SysTick
