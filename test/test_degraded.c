@@ -1009,44 +1009,37 @@ typedef struct {
     unsigned published;
 } poll_ctx_t;
 
+/* Sensor k of the tick: VPMS_E_FORMAT while some remain to report, then
+ * VPMS_OK once when due (at multiples of every_us), else VPMS_E_EMPTY. */
+static vpms_status_t p_due(poll_ctx_t *p, int k, int64_t up, int64_t every_us)
+{
+    if (p->fmt[k] > 0) {
+        --p->fmt[k];
+        return VPMS_E_FORMAT;
+    }
+    if (p->done[k] || p->t_us > up || p->t_us % every_us != 0) {
+        return VPMS_E_EMPTY;
+    }
+    p->done[k] = 1;
+    return VPMS_OK;
+}
 static vpms_status_t p_imu(void *c, int w, int64_t up, vpms_imu_sample_t *s)
 {
     poll_ctx_t *p = c;
-    if (p->fmt[w] > 0) {
-        --p->fmt[w];
-        return VPMS_E_FORMAT;
-    }
-    if (p->done[w] || p->t_us > up) {
-        return VPMS_E_EMPTY;
-    }
-    p->done[w] = 1;
-    return sim_imu_sample(&g_sc, w, p->t_us, s);
+    const vpms_status_t st = p_due(p, w, up, 1); /* every tick */
+    return st == VPMS_OK ? sim_imu_sample(&g_sc, w, p->t_us, s) : st;
 }
 static vpms_status_t p_ds(void *c, int64_t up, vpms_ds_sample_t *s)
 {
     poll_ctx_t *p = c;
-    if (p->fmt[2] > 0) {
-        --p->fmt[2];
-        return VPMS_E_FORMAT;
-    }
-    if (p->done[2] || p->t_us > up || p->t_us % 10000 != 0) {
-        return VPMS_E_EMPTY;
-    }
-    p->done[2] = 1;
-    return sim_ds_sample(&g_sc, p->t_us, s);
+    const vpms_status_t st = p_due(p, 2, up, 10000);
+    return st == VPMS_OK ? sim_ds_sample(&g_sc, p->t_us, s) : st;
 }
 static vpms_status_t p_ns(void *c, int64_t up, vpms_ns_sample_t *s)
 {
     poll_ctx_t *p = c;
-    if (p->fmt[3] > 0) {
-        --p->fmt[3];
-        return VPMS_E_FORMAT;
-    }
-    if (p->done[3] || p->t_us > up || p->t_us % 100000 != 0) {
-        return VPMS_E_EMPTY;
-    }
-    p->done[3] = 1;
-    return sim_ns_sample(&g_sc, p->t_us, s);
+    const vpms_status_t st = p_due(p, 3, up, 100000);
+    return st == VPMS_OK ? sim_ns_sample(&g_sc, p->t_us, s) : st;
 }
 static void p_pub(void *c, const vpms_output_t *o)
 {
