@@ -157,6 +157,18 @@ static void test_input_checks(void **state)
     assert_memory_equal(&trk, &trk2, sizeof trk);
 }
 
+/* The last valid mode of the report within 1 % of f_hz (NULL if none). */
+static const vpms_modal_mode_t *valid_near(const vpms_modal_report_t *r, double f_hz)
+{
+    const vpms_modal_mode_t *o = NULL;
+    for (int j = 0; j < VPMS_MODES; ++j) {
+        if ((r->mode[j].flags & VPMS_MODAL_F_VALID) && fabs(r->mode[j].freq_hz / f_hz - 1.0) < 0.01) {
+            o = &r->mode[j];
+        }
+    }
+    return o;
+}
+
 /* The free decay of test_free_decay with the correlations taken of the
  * displacement itself (diff_order 0) and of its second difference (2):
  * differencing keeps the poles, so both still return them exactly. */
@@ -183,12 +195,7 @@ static void test_free_decay_diff_orders(void **state)
         vpms_modal_report_t r;
         assert_int_equal(vpms_modal_get(&trk, &r), VPMS_OK);
         for (int i = 0; i < 2; ++i) {
-            const vpms_modal_mode_t *o = NULL;
-            for (int j = 0; j < VPMS_MODES; ++j) {
-                if ((r.mode[j].flags & VPMS_MODAL_F_VALID) && fabs(r.mode[j].freq_hz / f[i] - 1.0) < 0.01) {
-                    o = &r.mode[j];
-                }
-            }
+            const vpms_modal_mode_t *o = valid_near(&r, f[i]);
             assert_non_null(o);
             assert_true(fabs(o->freq_hz / f[i] - 1.0) < 1e-6);
             assert_true(fabs(o->damping - z[i]) < 1e-6);
@@ -225,12 +232,7 @@ static void test_free_decay(void **state)
     assert_int_equal(vpms_modal_get(&trk, &r), VPMS_OK);
     assert_true(r.n_valid >= 2);
     for (int i = 0; i < 2; ++i) {
-        const vpms_modal_mode_t *o = NULL;
-        for (int j = 0; j < VPMS_MODES; ++j) {
-            if ((r.mode[j].flags & VPMS_MODAL_F_VALID) && fabs(r.mode[j].freq_hz / f[i] - 1.0) < 0.01) {
-                o = &r.mode[j];
-            }
-        }
+        const vpms_modal_mode_t *o = valid_near(&r, f[i]);
         assert_non_null(o);
         assert_true(fabs(o->freq_hz / f[i] - 1.0) < 1e-6);
         assert_true(fabs(o->damping - z[i]) < 1e-6);
